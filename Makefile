@@ -1,0 +1,68 @@
+# manimorph_jax: every target bootstraps the environment it needs.
+#   make train [EXP=smoke] [ARGS="--ppo.num-envs 64"] [RESUME=runs/<exp>/<run>]
+#   make test
+SHELL := /bin/bash
+PYTHON ?= python3
+ROBOSUITE_PYTHON ?= python3.11
+VENV := .venv
+RS_VENV := .venv-robosuite
+PY := $(VENV)/bin/python
+RS_PY := $(RS_VENV)/bin/python
+EXP ?= smoke
+ARGS ?=
+RESUME ?=
+ROBOTS ?=
+TASKS ?=
+# A persistent XLA cache outside the repo makes repeated runs on one machine cheap.
+export JAX_COMPILATION_CACHE_DIR ?= $(HOME)/.cache/manimorph_jax/jax
+export MANIMORPH_ROBOSUITE_PYTHON := $(abspath $(RS_PY))
+export PYTHONUNBUFFERED := 1
+
+.PHONY: help venv venv-robosuite test train assets bench-physics bench-env bench-nets clean
+
+help:
+	@echo "make train EXP=<name> [ARGS=...] [RESUME=<run dir>]  train (default EXP=smoke, CPU-sized)"
+	@echo "make test                                            run the test suite (CPU)"
+	@echo "make assets [ROBOTS=...] [TASKS=...]                 re-export robosuite scenes into assets/"
+	@echo "make bench-physics | bench-env | bench-nets          GPU benchmarks (see BENCHMARKS.md)"
+
+$(VENV)/.stamp: pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(VENV)/bin/pip install -q --upgrade pip
+	$(VENV)/bin/pip install -q -e ".[dev]"
+	touch $@
+
+$(RS_VENV)/.stamp: tools/requirements-robosuite.txt
+	$(ROBOSUITE_PYTHON) -m venv $(RS_VENV)
+	$(RS_VENV)/bin/pip install -q --upgrade pip
+	$(RS_VENV)/bin/pip install -q -r tools/requirements-robosuite.txt
+	touch $@
+
+venv: $(VENV)/.stamp
+venv-robosuite: $(RS_VENV)/.stamp
+
+# pytest's exit code 5 (no tests collected) must fail, not pass silently.
+test: $(VENV)/.stamp $(RS_VENV)/.stamp
+	@start=$$(date +%s); \
+	$(PY) -m pytest $(PYTEST_ARGS); rc=$$?; \
+	echo "make test: pytest exit $$rc after $$(( $$(date +%s) - start )) s"; \
+	if [ $$rc -eq 5 ]; then echo "make test: no tests were collected"; exit 1; fi; \
+	exit $$rc
+
+train: $(VENV)/.stamp
+	$(PY) -m manimorph_jax.train --exp $(EXP) $(if $(RESUME),--resume $(RESUME)) $(ARGS)
+
+assets: $(RS_VENV)/.stamp
+	$(RS_PY) tools/export_assets.py $(if $(ROBOTS),--robots $(ROBOTS)) $(if $(TASKS),--tasks $(TASKS)) --out assets
+
+bench-physics: $(VENV)/.stamp
+	$(PY) benchmarks/bench_physics.py $(ARGS)
+
+bench-env: $(VENV)/.stamp
+	$(PY) benchmarks/bench_env.py $(ARGS)
+
+bench-nets: $(VENV)/.stamp
+	$(PY) benchmarks/bench_networks.py $(ARGS)
+
+clean:
+	rm -rf $(VENV) $(RS_VENV) .pytest_cache
