@@ -1,0 +1,11 @@
+"""Shared pytest setup: CPU only, x64 off, a persistent compilation cache when the Makefile sets one."""
+
+import os
+
+import jax
+
+# Tests are CPU tests by contract; a GPU on the machine must not change their numbers.
+jax.config.update("jax_platforms", "cpu")
+if os.environ.get("JAX_COMPILATION_CACHE_DIR"):
+    jax.config.update("jax_compilation_cache_dir", os.environ["JAX_COMPILATION_CACHE_DIR"])
+    jax.config.update("jax_persistent_cache_min_compile_time_secs", 1.0)
