@@ -17,6 +17,9 @@ TASKS ?=
 export JAX_COMPILATION_CACHE_DIR ?= $(HOME)/.cache/manimorph_jax/jax
 export MANIMORPH_ROBOSUITE_PYTHON := $(abspath $(RS_PY))
 export PYTHONUNBUFFERED := 1
+# MJX on CPU: XLA's fusion emitters make deep kinematic chains take seconds per step
+# (measured: a 7-joint arm's mjx.step 10-20 s with them, about 3 ms without). CPU-only flag.
+export XLA_FLAGS ?= --xla_cpu_use_fusion_emitters=false
 
 .PHONY: help venv venv-robosuite test train assets bench-physics bench-env bench-nets clean
 

@@ -2,7 +2,11 @@
 
 import os
 
-import jax
+# Before jax starts its CPU backend: without this, MJX steps of deep kinematic chains take
+# seconds on CPU (see the Makefile). The Makefile sets it too; this covers a bare `pytest`.
+os.environ.setdefault("XLA_FLAGS", "--xla_cpu_use_fusion_emitters=false")
+
+import jax  # noqa: E402
 
 # Tests are CPU tests by contract; a GPU on the machine must not change their numbers.
 jax.config.update("jax_platforms", "cpu")
