@@ -21,13 +21,13 @@ export PYTHONUNBUFFERED := 1
 # (measured: a 7-joint arm's mjx.step 10-20 s with them, about 3 ms without). CPU-only flag.
 export XLA_FLAGS ?= --xla_cpu_use_fusion_emitters=false
 
-.PHONY: help venv venv-robosuite test train assets bench-physics bench-env bench-nets clean
+.PHONY: help venv venv-robosuite test train assets bench-physics bench-env bench-nets bench-train clean
 
 help:
 	@echo "make train EXP=<name> [ARGS=...] [RESUME=<run dir>]  train (default EXP=smoke, CPU-sized)"
 	@echo "make test                                            run the test suite (CPU)"
 	@echo "make assets [ROBOTS=...] [TASKS=...]                 re-export robosuite scenes into assets/"
-	@echo "make bench-physics | bench-env | bench-nets          GPU benchmarks (see BENCHMARKS.md)"
+	@echo "make bench-physics | bench-env | bench-nets | bench-train   GPU benchmarks (BENCHMARKS.md)"
 
 $(VENV)/.stamp: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -53,7 +53,7 @@ test: $(VENV)/.stamp $(RS_VENV)/.stamp
 	exit $$rc
 
 train: $(VENV)/.stamp
-	$(PY) -m manimorph_jax.train --exp $(EXP) $(if $(RESUME),--resume $(RESUME)) $(ARGS)
+	$(PY) -m manimorph_jax.train $(if $(RESUME),--resume $(RESUME),--exp $(EXP)) $(ARGS)
 
 assets: $(RS_VENV)/.stamp
 	$(RS_PY) tools/export_assets.py $(if $(ROBOTS),--robots $(ROBOTS)) $(if $(TASKS),--tasks $(TASKS)) --out assets
@@ -66,6 +66,9 @@ bench-env: $(VENV)/.stamp
 
 bench-nets: $(VENV)/.stamp
 	$(PY) benchmarks/bench_networks.py $(ARGS)
+
+bench-train: $(VENV)/.stamp
+	$(PY) benchmarks/bench_train.py $(ARGS)
 
 clean:
 	rm -rf $(VENV) $(RS_VENV) .pytest_cache

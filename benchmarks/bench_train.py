@@ -1,0 +1,115 @@
+"""Training throughput: env steps/s of the jitted PPO iteration vs the env alone (GPU script).
+
+    python benchmarks/bench_train.py [--exp multi_osc] [--num-envs 1024,4096] [--iterations 5]
+                                     [--out bench_train] [overrides such as --ppo.unroll-length 16]
+
+For each world count it builds the experiment, times the first iteration (compile included)
+and then `--iterations` more, and, on the same env and device, a jitted scan of
+`unroll_length` env steps with zero actions (physics, observations, rewards: the bound the
+training loop cannot beat). It prints a table and writes <out>.json and <out>.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import sys
+import time
+from pathlib import Path
+
+import jax
+import jax.numpy as jnp
+
+from manimorph_jax import config, train
+
+
+def _env_only(env, unroll_length: int):
+    def run(state):
+        def step(s, _):
+            action = jnp.zeros(s.obs.act_mask.shape, jnp.float32)
+            return env.step(s, action), None
+
+        return jax.lax.scan(step, state, None, length=unroll_length)[0]
+
+    return jax.jit(run)
+
+
+def bench(cfg: config.ExperimentConfig, iterations: int) -> dict:
+    trainer = train.build(cfg)
+    t0 = time.perf_counter()
+    state = trainer.fns.init(jax.random.PRNGKey(cfg.seed))
+    jax.block_until_ready(state)
+    t_init = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    state, _ = trainer.fns.iteration(state)
+    jax.block_until_ready(state)
+    t_first = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    for _ in range(iterations):
+        state, metrics = trainer.fns.iteration(state)
+    jax.block_until_ready(state)
+    t_iter = (time.perf_counter() - t0) / iterations
+    steps = cfg.ppo.steps_per_iteration
+
+    env_run = _env_only(trainer.env, cfg.ppo.unroll_length)
+    env_state = jax.jit(trainer.env.reset)(jax.random.PRNGKey(1))
+    env_state = jax.block_until_ready(env_run(env_state))
+    t0 = time.perf_counter()
+    for _ in range(iterations):
+        env_state = env_run(env_state)
+    jax.block_until_ready(env_state)
+    t_env = (time.perf_counter() - t0) / iterations
+    return {
+        "num_envs": cfg.ppo.num_envs,
+        "unroll_length": cfg.ppo.unroll_length,
+        "init_s": round(t_init, 2),
+        "first_iteration_s": round(t_first, 2),
+        "iteration_s": round(t_iter, 4),
+        "train_steps_per_s": round(steps / t_iter, 1),
+        "env_steps_per_s": round(steps / t_env, 1),
+        "ratio_to_env": round(t_env / t_iter, 3),
+        "traces": trainer.fns.trace_count(),
+    }
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--exp", default="multi_osc")
+    p.add_argument("--num-envs", default="1024,4096", help="comma-separated world counts")
+    p.add_argument("--iterations", type=int, default=5)
+    p.add_argument("--out", default="bench_train")
+    args, overrides = p.parse_known_args(argv)
+    base = config.apply_overrides(config.get_experiment(args.exp), overrides)
+    base = config.apply_overrides(base, ["--run.eval-episodes", "0"])
+    device = jax.devices()[0]
+    rows = []
+    for n in [int(x) for x in args.num_envs.split(",")]:
+        cfg = config.apply_overrides(base, ["--ppo.num-envs", str(n)])
+        rows.append(bench(cfg, args.iterations))
+        r = rows[-1]
+        print(f"{args.exp} B={n}: {r['train_steps_per_s']:,.0f} train steps/s, "
+              f"{r['env_steps_per_s']:,.0f} env-only steps/s, ratio {r['ratio_to_env']:.2f}, "
+              f"first iteration {r['first_iteration_s']:.1f}s", flush=True)
+    meta = {
+        "command": " ".join([Path(sys.argv[0]).name] + (argv if argv is not None else sys.argv[1:])),
+        "experiment": args.exp,
+        "device": f"{device.platform} {getattr(device, 'device_kind', '')} x{len(jax.devices())}",
+        "jax": jax.__version__,
+        "python": platform.python_version(),
+        "groups": [g.name for g in base.env.groups],
+        "net": type(base.net).__name__,
+    }
+    Path(f"{args.out}.json").write_text(json.dumps({"meta": meta, "rows": rows}, indent=2) + "\n")
+    cols = ["num_envs", "train_steps_per_s", "env_steps_per_s", "ratio_to_env", "iteration_s",
+            "first_iteration_s"]
+    md = [f"# bench_train: {args.exp} on {meta['device']} (jax {meta['jax']})", "",
+          f"`{meta['command']}`", "", "| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    md += ["| " + " | ".join(str(r[c]) for c in cols) + " |" for r in rows]
+    Path(f"{args.out}.md").write_text("\n".join(md) + "\n")
+    print("\n".join(md[4:]))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,693 @@
+"""Brax-style PPO as module-level pure functions and one factory that jits a whole iteration.
+
+Pieces, each testable alone:
+  `rollout`      lax.scan of policy sampling + env steps -> Transition [T, B]
+  `compute_gae`  GAE with termination and truncation kept apart (truncation bootstraps)
+  `ppo_loss`     clipped surrogate + (clipped) value loss - entropy bonus on a minibatch
+  `sgd_epoch`    one shuffled pass of minibatch Adam steps
+  `make_train_fns` builds `init(key) -> TrainState` and the jitted
+                 `iteration(TrainState) -> (TrainState, metrics)` (rollout, normaliser update,
+                 GAE, epochs x minibatches in one XLA program)
+  `make_eval_fn` a jitted deterministic evaluation (mean actions, one episode per world).
+
+Observation normalisation uses brax's running statistics on the node tokens, one set of
+statistics per node slot computed over real nodes only; context and masks are not touched.
+The batch of worlds is sharded over a 1-D device mesh with axis "batch" (NamedSharding);
+the loss is a mean over the global minibatch, so XLA averages gradients across devices. On
+one device this is a no-op.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any, NamedTuple, Protocol
+
+import flax.struct
+import jax
+import jax.numpy as jnp
+import numpy as np
+import optax
+from brax.training.acme import running_statistics
+from jax.sharding import Mesh, NamedSharding, PartitionSpec as P
+
+from manimorph_jax import layout
+from manimorph_jax.config import PPOConfig
+from manimorph_jax.networks import distributions
+
+BATCH_AXIS = "batch"
+
+
+class Env(Protocol):
+    """The env protocol of docs/ARCHITECTURE.md (batched, pure)."""
+
+    num_envs: int
+
+    def reset(self, key: jax.Array) -> Any: ...
+
+    def step(self, state: Any, action: jax.Array) -> Any: ...
+
+
+class Networks(Protocol):
+    """`manimorph_jax.networks.make_networks(...)`'s result."""
+
+    def init(self, key: jax.Array, obs: layout.Obs) -> Any: ...
+
+    def policy_apply(self, params: Any, obs: layout.Obs) -> tuple[jax.Array, jax.Array]: ...
+
+    def value_apply(self, params: Any, obs: layout.Obs) -> jax.Array: ...
+
+
+@flax.struct.dataclass
+class Transition:
+    """One rollout step per world (leading [T, B] in a rollout).
+
+    Attributes:
+      obs: layout.Obs the action was taken in (unnormalised).
+      action: [N_MAX, A_SLOT] the sampled (unclipped) Gaussian action.
+      log_prob: [] behaviour log-probability of `action` over active slots.
+      reward: [] reward of the step.
+      termination: [] 1.0 if the episode ended in a terminal state (no bootstrap).
+      truncation: [] 1.0 if the episode was cut by the time limit (bootstrap from next_obs).
+      next_obs: layout.Obs after the step, before any auto-reset (env info["final_obs"]).
+    """
+
+    obs: layout.Obs
+    action: jax.Array
+    log_prob: jax.Array
+    reward: jax.Array
+    termination: jax.Array
+    truncation: jax.Array
+    next_obs: layout.Obs
+
+
+@flax.struct.dataclass
+class EpisodeStats:
+    """Running per-world episode accumulators (leading [B]).
+
+    Attributes:
+      ret: return of the current episode so far.
+      length: steps of the current episode so far.
+      success: 1.0 once the current episode has succeeded.
+    """
+
+    ret: jax.Array
+    length: jax.Array
+    success: jax.Array
+
+    @classmethod
+    def zeros(cls, num_envs: int) -> "EpisodeStats":
+        z = jnp.zeros(num_envs, jnp.float32)
+        return cls(ret=z, length=z, success=z)
+
+
+@flax.struct.dataclass
+class TrainState:
+    """Everything a training run needs to continue bit for bit (what checkpoints store).
+
+    Attributes:
+      params: network parameters {"policy": ..., "value": ...}.
+      opt_state: optax state (its step count drives the LR schedule).
+      normalizer: brax RunningStatisticsState over tokens, leaves [N_MAX, F_OBS] (count [N_MAX]).
+      env_state: the env's State with leading [B].
+      episode: EpisodeStats [B].
+      key: PRNG key (raw uint32 [2]).
+      iteration: [] int32, completed iterations.
+    """
+
+    params: Any
+    opt_state: Any
+    normalizer: running_statistics.RunningStatisticsState
+    env_state: Any
+    episode: EpisodeStats
+    key: jax.Array
+    iteration: jax.Array
+
+
+# ----------------------------------------------------------------------------- normaliser
+
+
+def init_normalizer(f_obs: int, n_max: int = layout.N_MAX) -> running_statistics.RunningStatisticsState:
+    """Running statistics for [n_max, f_obs] tokens: one (count, mean, std) per node slot."""
+    one = running_statistics.init_state(jnp.zeros((f_obs,), jnp.float32))
+    return jax.tree.map(lambda x: jnp.broadcast_to(x, (n_max,) + jnp.shape(x)), one)
+
+
+def update_normalizer(
+    state: running_statistics.RunningStatisticsState, tokens: jax.Array, node_mask: jax.Array
+) -> running_statistics.RunningStatisticsState:
+    """Adds a batch of tokens to the per-slot statistics, counting real nodes only.
+
+    Args:
+      state: per-slot statistics from `init_normalizer`.
+      tokens: [..., N, F] node features.
+      node_mask: [..., N] real nodes.
+
+    Returns:
+      The updated statistics; slots with no real node in the batch are unchanged.
+    """
+    n, f = tokens.shape[-2:]
+    flat = tokens.reshape(-1, n, f)
+    weights = node_mask.reshape(-1, n).astype(jnp.float32)
+
+    def one_slot(slot_state, slot_tokens, slot_weights):
+        new = running_statistics.update(slot_state, slot_tokens, weights=slot_weights)
+        seen = slot_weights.sum() > 0
+        return jax.tree.map(lambda a, b: jnp.where(seen, a, b), new, slot_state)
+
+    return jax.vmap(one_slot, in_axes=(0, 1, 1))(state, flat, weights)
+
+
+def normalize_obs(
+    obs: layout.Obs, state: running_statistics.RunningStatisticsState, clip: float | None
+) -> layout.Obs:
+    """Standardises `obs.tokens` per node slot; padded slots stay exactly zero."""
+    tokens = running_statistics.normalize(obs.tokens, state, max_abs_value=clip)
+    tokens = jnp.where(obs.node_mask[..., None], tokens, 0.0)
+    return obs.replace(tokens=tokens)
+
+
+# ----------------------------------------------------------------------------- rollout
+
+
+def rollout(
+    env: Env,
+    policy: Callable[[layout.Obs, jax.Array], tuple[jax.Array, jax.Array]],
+    env_state: Any,
+    episode: EpisodeStats,
+    key: jax.Array,
+    unroll_length: int,
+) -> tuple[Any, EpisodeStats, Transition, dict[str, jax.Array]]:
+    """Steps the batched env `unroll_length` times with actions from `policy`.
+
+    Args:
+      env: batched env (reset/step).
+      policy: (obs [B], key) -> (action [B, N_MAX, A_SLOT], log_prob [B]).
+      env_state: the env State [B].
+      episode: EpisodeStats [B].
+      key: PRNG key.
+      unroll_length: T.
+
+    Returns:
+      (env_state, episode, transitions [T, B], metrics) where metrics hold sums over the
+      episodes that ended in the rollout (see `_episode_metrics`) and the means of the env's
+      per-step metrics.
+    """
+
+    def step(carry, step_key):
+        state, ep = carry
+        action, log_prob = policy(state.obs, step_key)
+        nstate = env.step(state, action)
+        term = nstate.done.astype(jnp.float32)
+        trunc = nstate.truncation.astype(jnp.float32)
+        end = jnp.maximum(term, trunc)
+        success = success_of(nstate.metrics, term)
+        ret = ep.ret + nstate.reward
+        length = ep.length + 1.0
+        succ = jnp.maximum(ep.success, success)
+        finished = {"ret": ret, "length": length, "success": succ, "end": end}
+        keep = 1.0 - end
+        ep = EpisodeStats(ret=ret * keep, length=length * keep, success=succ * keep)
+        trans = Transition(
+            obs=state.obs,
+            action=action,
+            log_prob=log_prob,
+            reward=nstate.reward.astype(jnp.float32),
+            termination=term,
+            truncation=trunc * (1.0 - term),
+            next_obs=nstate.info["final_obs"],
+        )
+        env_means = {k: jnp.mean(v.astype(jnp.float32)) for k, v in nstate.metrics.items()}
+        return (nstate, ep), (trans, finished, env_means)
+
+    keys = jax.random.split(key, unroll_length)
+    (env_state, episode), (traj, finished, env_means) = jax.lax.scan(
+        step, (env_state, episode), keys
+    )
+    metrics = _episode_metrics(finished, traj.obs.task_id)
+    metrics.update({_metric_name(k): jnp.mean(v) for k, v in env_means.items()})
+    return env_state, episode, traj, metrics
+
+
+def success_of(metrics: dict[str, jax.Array], like: jax.Array) -> jax.Array:
+    """The env's per-step success flag as float32 (metrics "env/success"; zeros if absent)."""
+    for name in ("env/success", "success"):
+        if name in metrics:
+            return metrics[name].astype(jnp.float32)
+    return jnp.zeros_like(like, jnp.float32)
+
+
+def _metric_name(key: str) -> str:
+    return key if "/" in key else f"env/{key}"
+
+
+def _episode_metrics(finished: dict[str, jax.Array], task_id: jax.Array) -> dict[str, jax.Array]:
+    """Sums and counts over episodes that ended ([T, B] inputs): divided on the host."""
+    end = finished["end"]
+    out = {
+        "episodes": end.sum(),
+        "return_sum": (finished["ret"] * end).sum(),
+        "length_sum": (finished["length"] * end).sum(),
+        "success_sum": (finished["success"] * end).sum(),
+    }
+    for i, task in enumerate(layout.TASKS):
+        mask = end * (task_id == i)
+        out[f"episodes/{task}"] = mask.sum()
+        out[f"success_sum/{task}"] = (finished["success"] * mask).sum()
+    return out
+
+
+# ----------------------------------------------------------------------------- GAE and loss
+
+
+def compute_gae(
+    rewards: jax.Array,
+    values: jax.Array,
+    next_values: jax.Array,
+    termination: jax.Array,
+    truncation: jax.Array,
+    gamma: float,
+    gae_lambda: float,
+) -> tuple[jax.Array, jax.Array]:
+    """Generalised advantage estimation over a [T, B] rollout.
+
+    The TD error of step t bootstraps from the value of the state the step reached
+    (`next_values[t]`, the pre-reset observation) unless the step terminated; the
+    advantage recursion stops at every episode end, terminated or truncated, because step
+    t + 1 then belongs to a new episode.
+
+    Args:
+      rewards: [T, B].
+      values: [T, B] V(s_t).
+      next_values: [T, B] V(s_{t+1}) of the same episode (V(final obs) where it ended).
+      termination: [T, B] 1.0 at terminal steps.
+      truncation: [T, B] 1.0 at time-limit steps.
+      gamma: discount.
+      gae_lambda: GAE lambda.
+
+    Returns:
+      (advantages [T, B], returns [T, B] = advantages + values).
+    """
+    termination = termination.astype(values.dtype)
+    end = jnp.maximum(termination, truncation.astype(values.dtype))
+    deltas = rewards + gamma * (1.0 - termination) * next_values - values
+
+    def backward(acc, xs):
+        delta, end_t = xs
+        acc = delta + gamma * gae_lambda * (1.0 - end_t) * acc
+        return acc, acc
+
+    _, advantages = jax.lax.scan(
+        backward, jnp.zeros_like(values[0]), (deltas, end), reverse=True
+    )
+    return advantages, advantages + values
+
+
+@flax.struct.dataclass
+class Batch:
+    """Flattened training data (leading [M] samples).
+
+    Attributes:
+      obs: layout.Obs (unnormalised).
+      action: [M, N_MAX, A_SLOT].
+      log_prob: [M] behaviour log-probabilities.
+      advantage: [M].
+      target: [M] value targets (GAE returns).
+      value: [M] values at collection time (for value clipping).
+    """
+
+    obs: layout.Obs
+    action: jax.Array
+    log_prob: jax.Array
+    advantage: jax.Array
+    target: jax.Array
+    value: jax.Array
+
+
+def ppo_loss(
+    params: Any,
+    nets: Networks,
+    normalizer: running_statistics.RunningStatisticsState,
+    batch: Batch,
+    cfg: PPOConfig,
+) -> tuple[jax.Array, dict[str, jax.Array]]:
+    """PPO's clipped surrogate + value loss - entropy bonus on one minibatch.
+
+    loss = -mean(min(r A, clip(r, 1 - eps, 1 + eps) A))
+           + value_coef * 0.5 * mean(max((v - R)^2, (v_old + clip(v - v_old, +-eps_v) - R)^2))
+           - entropy_coef * mean(entropy)
+    with r = exp(log_prob - log_prob_old) and A standardised over the minibatch when
+    `cfg.normalize_advantages`; without `value_clip_eps` the value term is 0.5 mean((v - R)^2).
+
+    Returns:
+      (loss [], metrics) with the loss terms, approx_kl and clip_fraction.
+    """
+    obs = batch.obs
+    if cfg.normalize_observations:
+        obs = normalize_obs(obs, normalizer, cfg.obs_clip)
+    mean, log_std = nets.policy_apply(params, obs)
+    log_prob = distributions.log_prob(mean, log_std, batch.action, batch.obs.act_mask)
+    log_ratio = log_prob - batch.log_prob
+    ratio = jnp.exp(log_ratio)
+    adv = batch.advantage
+    if cfg.normalize_advantages:
+        adv = (adv - adv.mean()) / (adv.std() + 1e-8)
+    surrogate = jnp.minimum(ratio * adv, jnp.clip(ratio, 1.0 - cfg.clip_eps, 1.0 + cfg.clip_eps) * adv)
+    policy_loss = -surrogate.mean()
+
+    value = nets.value_apply(params, obs)
+    value_err = jnp.square(value - batch.target)
+    if cfg.value_clip_eps is not None:
+        clipped = batch.value + jnp.clip(value - batch.value, -cfg.value_clip_eps, cfg.value_clip_eps)
+        value_err = jnp.maximum(value_err, jnp.square(clipped - batch.target))
+    value_loss = 0.5 * value_err.mean()
+    entropy = distributions.entropy(log_std, batch.obs.act_mask).mean()
+    loss = policy_loss + cfg.value_coef * value_loss - cfg.entropy_coef * entropy
+    metrics = {
+        "loss/total": loss,
+        "loss/policy": policy_loss,
+        "loss/value": value_loss,
+        "loss/entropy": entropy,
+        "loss/approx_kl": ((ratio - 1.0) - log_ratio).mean(),
+        "loss/clip_fraction": (jnp.abs(ratio - 1.0) > cfg.clip_eps).astype(jnp.float32).mean(),
+    }
+    return loss, metrics
+
+
+def make_optimizer(cfg: PPOConfig) -> tuple[optax.GradientTransformation, optax.Schedule]:
+    """Adam with global-norm gradient clipping and the configured LR schedule."""
+    if cfg.lr_schedule == "constant":
+        schedule = optax.constant_schedule(cfg.learning_rate)
+    elif cfg.lr_schedule == "linear":
+        schedule = optax.linear_schedule(cfg.learning_rate, 0.0, cfg.num_updates)
+    else:
+        schedule = optax.cosine_decay_schedule(cfg.learning_rate, cfg.num_updates)
+    tx = optax.chain(optax.clip_by_global_norm(cfg.max_grad_norm), optax.adam(schedule, eps=1e-5))
+    return tx, schedule
+
+
+def sgd_epoch(
+    carry: tuple[Any, Any],
+    key: jax.Array,
+    data: Batch,
+    *,
+    nets: Networks,
+    normalizer: running_statistics.RunningStatisticsState,
+    optimizer: optax.GradientTransformation,
+    cfg: PPOConfig,
+    constrain: Callable[[Any], Any] = lambda x: x,
+) -> tuple[tuple[Any, Any], dict[str, jax.Array]]:
+    """One epoch: shuffle `data` [M] and take `cfg.num_minibatches` Adam steps.
+
+    Args:
+      carry: (params, opt_state).
+      key: shuffling key.
+      data: Batch [M].
+      nets, normalizer, optimizer, cfg: fixed for the epoch.
+      constrain: sharding constraint applied to each minibatch (identity on one device).
+
+    Returns:
+      ((params, opt_state), metrics averaged over the minibatches).
+    """
+    m = data.action.shape[0]
+    perm = jax.random.permutation(key, m)
+    shuffled = jax.tree.map(lambda x: x[perm].reshape((cfg.num_minibatches, -1) + x.shape[1:]), data)
+
+    def sgd_step(carry, minibatch):
+        params, opt_state = carry
+        minibatch = constrain(minibatch)
+        (_, metrics), grads = jax.value_and_grad(ppo_loss, has_aux=True)(
+            params, nets, normalizer, minibatch, cfg
+        )
+        metrics["loss/grad_norm"] = jnp.sqrt(sum(jnp.sum(jnp.square(g)) for g in jax.tree.leaves(grads)))
+        updates, opt_state = optimizer.update(grads, opt_state, params)
+        return (optax.apply_updates(params, updates), opt_state), metrics
+
+    carry, metrics = jax.lax.scan(sgd_step, carry, shuffled)
+    return carry, jax.tree.map(jnp.mean, metrics)
+
+
+# ----------------------------------------------------------------------------- factory
+
+
+class TrainFns(NamedTuple):
+    """What `make_train_fns` builds.
+
+    Attributes:
+      init: key -> TrainState (env reset, network init, placed on the mesh).
+      iteration: jitted TrainState -> (TrainState, metrics); one rollout + update.
+      trace_count: () -> how many times `iteration` has been traced (recompile guard).
+      mesh: the device mesh.
+      abstract_state: () -> TrainState of jax.ShapeDtypeStruct with shardings (for restoring).
+    """
+
+    init: Callable[[jax.Array], TrainState]
+    iteration: Callable[[TrainState], tuple[TrainState, dict[str, jax.Array]]]
+    trace_count: Callable[[], int]
+    mesh: Mesh
+    abstract_state: Callable[[], TrainState]
+
+
+def make_mesh(num_devices: int = 0) -> Mesh:
+    """A 1-D mesh over the first `num_devices` devices (0: all) with axis "batch"."""
+    devices = jax.devices()
+    if num_devices > len(devices):
+        raise ValueError(f"run.num_devices={num_devices} but only {len(devices)} devices are visible")
+    return Mesh(np.asarray(devices[: num_devices or len(devices)]), (BATCH_AXIS,))
+
+
+def _batch_shardings(tree: Any, mesh: Mesh) -> Any:
+    """Shards every non-scalar leaf over its leading (world) axis; scalars are replicated."""
+    batch, rep = NamedSharding(mesh, P(BATCH_AXIS)), NamedSharding(mesh, P())
+    return jax.tree.map(lambda x: batch if jnp.ndim(x) >= 1 else rep, tree)
+
+
+def make_train_fns(
+    env: Env,
+    nets: Networks,
+    cfg: PPOConfig,
+    *,
+    mesh: Mesh | None = None,
+    donate: bool = False,
+) -> TrainFns:
+    """Builds init and the jitted training iteration.
+
+    Args:
+      env: batched env with `num_envs` worlds (every non-scalar leaf of its State has a
+        leading world axis; each env group's size must divide by the mesh size).
+      nets: networks (init, policy_apply, value_apply).
+      cfg: PPOConfig; `cfg.num_envs` must equal `env.num_envs`.
+      mesh: 1-D device mesh with axis "batch" (default: all devices).
+      donate: donate the TrainState buffers to `iteration` (the input is invalid afterwards).
+
+    Returns:
+      TrainFns.
+    """
+    if env.num_envs != cfg.num_envs:
+        raise ValueError(f"env has {env.num_envs} worlds but ppo.num_envs={cfg.num_envs}")
+    mesh = mesh if mesh is not None else make_mesh()
+    n_dev = mesh.devices.size
+    if cfg.num_envs % n_dev:
+        raise ValueError(f"ppo.num_envs={cfg.num_envs} is not divisible by {n_dev} devices")
+    optimizer, schedule = make_optimizer(cfg)
+    replicated = NamedSharding(mesh, P())
+    batch_sharding = NamedSharding(mesh, P(BATCH_AXIS))
+    traces = [0]
+
+    def constrain_batch(tree):
+        if n_dev == 1:
+            return tree
+        return jax.lax.with_sharding_constraint(tree, _batch_shardings(tree, mesh))
+
+    def policy_fn(params, normalizer):
+        def act(obs, key):
+            nobs = normalize_obs(obs, normalizer, cfg.obs_clip) if cfg.normalize_observations else obs
+            mean, log_std = nets.policy_apply(params, nobs)
+            action = distributions.sample(key, mean, log_std)
+            return action, distributions.log_prob(mean, log_std, action, obs.act_mask)
+
+        return act
+
+    def values_of(params, normalizer, obs):
+        """V over [T, B] observations, one time step at a time to bound memory."""
+
+        def one(o):
+            o = normalize_obs(o, normalizer, cfg.obs_clip) if cfg.normalize_observations else o
+            return nets.value_apply(params, o)
+
+        return jax.lax.map(one, obs)
+
+    def iteration(ts: TrainState):
+        traces[0] += 1  # Runs at trace time only: counts compilations.
+        key, k_roll, k_sgd = jax.random.split(ts.key, 3)
+        env_state, episode, traj, roll_metrics = rollout(
+            env, policy_fn(ts.params, ts.normalizer), ts.env_state, ts.episode, k_roll,
+            cfg.unroll_length,
+        )
+        normalizer = ts.normalizer
+        if cfg.normalize_observations:
+            normalizer = update_normalizer(normalizer, traj.obs.tokens, traj.obs.node_mask)
+        values = values_of(ts.params, normalizer, traj.obs)
+        next_values = values_of(ts.params, normalizer, traj.next_obs)
+        advantages, targets = compute_gae(
+            traj.reward * cfg.reward_scaling, values, next_values, traj.termination,
+            traj.truncation, cfg.gamma, cfg.gae_lambda,
+        )
+        # [T, B] -> [B * T]: world-major so that each device's slice stays contiguous.
+        flat = lambda x: jnp.swapaxes(x, 0, 1).reshape((-1,) + x.shape[2:])
+        data = Batch(
+            obs=jax.tree.map(flat, traj.obs),
+            action=flat(traj.action),
+            log_prob=flat(traj.log_prob),
+            advantage=flat(advantages),
+            target=flat(targets),
+            value=flat(values),
+        )
+        epoch = lambda carry, k: sgd_epoch(
+            carry, k, data, nets=nets, normalizer=normalizer, optimizer=optimizer, cfg=cfg,
+            constrain=constrain_batch,
+        )
+        (params, opt_state), sgd_metrics = jax.lax.scan(
+            epoch, (ts.params, ts.opt_state), jax.random.split(k_sgd, cfg.num_epochs)
+        )
+        metrics = {**roll_metrics, **jax.tree.map(jnp.mean, sgd_metrics)}
+        metrics["train/learning_rate"] = schedule(
+            ts.iteration * cfg.num_epochs * cfg.num_minibatches
+        )
+        metrics["train/advantage_std"] = advantages.std()
+        metrics["train/value_mean"] = values.mean()
+        new = TrainState(
+            params=params,
+            opt_state=opt_state,
+            normalizer=normalizer,
+            env_state=env_state,
+            episode=episode,
+            key=key,
+            iteration=ts.iteration + 1,
+        )
+        return new, metrics
+
+    def init(key: jax.Array) -> TrainState:
+        k_env, k_net, k_train = jax.random.split(key, 3)
+        env_state = jax.jit(env.reset)(k_env)
+        sample_obs = jax.tree.map(lambda x: x[:1], env_state.obs)
+        params = jax.jit(nets.init)(k_net, sample_obs)
+        normalizer = init_normalizer(env_state.obs.tokens.shape[-1], env_state.obs.tokens.shape[-2])
+        ts = TrainState(
+            params=params,
+            opt_state=optimizer.init(params),
+            normalizer=normalizer,
+            env_state=env_state,
+            episode=EpisodeStats.zeros(cfg.num_envs),
+            key=k_train,
+            iteration=jnp.zeros((), jnp.int32),
+        )
+        # Fresh, strongly typed buffers for every leaf: the env may return one array in two
+        # places (obs and info["final_obs"] after reset), which a donating call rejects, and a
+        # weakly typed leaf (e.g. from jnp.full) would come back strong and force a retrace.
+        ts = jax.tree.map(lambda x: jnp.array(x, dtype=x.dtype, copy=True), ts)
+        return jax.device_put(ts, state_shardings(ts))
+
+    def state_shardings(ts: TrainState):
+        shard = lambda tree: jax.tree.map(lambda _: replicated, tree)
+        return TrainState(
+            params=shard(ts.params),
+            opt_state=shard(ts.opt_state),
+            normalizer=shard(ts.normalizer),
+            env_state=_batch_shardings(ts.env_state, mesh),
+            episode=jax.tree.map(lambda _: batch_sharding, ts.episode),
+            key=replicated,
+            iteration=replicated,
+        )
+
+    # Shardings depend only on the TrainState's structure (a shape-only trace of init); the
+    # iteration pins its outputs to its inputs' placement so that it never recompiles.
+    abstract = jax.eval_shape(init, jax.random.PRNGKey(0))
+    shardings = state_shardings(abstract)
+    jitted = jax.jit(
+        iteration,
+        in_shardings=(shardings,),
+        out_shardings=(shardings, replicated),
+        donate_argnums=(0,) if donate else (),
+    )
+
+    return TrainFns(
+        init=init,
+        iteration=jitted,
+        trace_count=lambda: traces[0],
+        mesh=mesh,
+        abstract_state=lambda: jax.tree.map(
+            lambda x, s: jax.ShapeDtypeStruct(x.shape, x.dtype, sharding=s), abstract, shardings
+        ),
+    )
+
+
+def make_eval_fn(
+    env: Env, nets: Networks, cfg: PPOConfig, *, episode_length: int
+) -> Callable[[Any, Any, jax.Array], dict[str, jax.Array]]:
+    """Jitted (params, normalizer, key) -> eval metrics of one deterministic episode per world.
+
+    Every world of `env` starts from a fresh reset and follows the mean action for
+    `episode_length` steps; reward counts until the first termination or truncation, and
+    success means the env's "success" metric was set at some step of the episode.
+    """
+
+    def evaluate(params, normalizer, key):
+        state = env.reset(key)
+        act = lambda obs: distributions.mode(
+            nets.policy_apply(
+                params,
+                normalize_obs(obs, normalizer, cfg.obs_clip) if cfg.normalize_observations else obs,
+            )[0]
+        )
+
+        def step(carry, _):
+            state, alive, ret, success, length = carry
+            state = env.step(state, act(state.obs))
+            ret = ret + alive * state.reward
+            length = length + alive
+            s = success_of(state.metrics, ret)
+            success = jnp.maximum(success, alive * s)
+            end = jnp.maximum(state.done.astype(jnp.float32), state.truncation.astype(jnp.float32))
+            return (state, alive * (1.0 - end), ret, success, length), None
+
+        z = jnp.zeros(env.num_envs, jnp.float32)
+        (_, _, ret, success, length), _ = jax.lax.scan(
+            step, (state, z + 1.0, z, z, z), None, length=episode_length
+        )
+        task = state.obs.task_id
+        out = {
+            "eval/return": ret.mean(),
+            "eval/success": success.mean(),
+            "eval/episode_length": length.mean(),
+            "eval/episodes": jnp.asarray(env.num_envs, jnp.float32),
+        }
+        for i, name in enumerate(layout.TASKS):
+            m = (task == i).astype(jnp.float32)
+            out[f"eval/episodes/{name}"] = m.sum()
+            out[f"eval/success/{name}"] = (success * m).sum() / jnp.maximum(m.sum(), 1.0)
+            out[f"eval/return/{name}"] = (ret * m).sum() / jnp.maximum(m.sum(), 1.0)
+        return out
+
+
+    return jax.jit(evaluate)
+
+
+__all__ = [
+    "Batch",
+    "EpisodeStats",
+    "TrainFns",
+    "TrainState",
+    "Transition",
+    "compute_gae",
+    "init_normalizer",
+    "make_eval_fn",
+    "make_mesh",
+    "make_optimizer",
+    "make_train_fns",
+    "normalize_obs",
+    "ppo_loss",
+    "rollout",
+    "sgd_epoch",
+    "update_normalizer",
+]
+

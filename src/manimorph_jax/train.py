@@ -1,0 +1,299 @@
+"""The training CLI and its host loop (the one impure part of training).
+
+    python -m manimorph_jax.train --exp NAME [--name RUN] [--resume RUN_DIR] [overrides]
+    python -m manimorph_jax.train --list
+
+Overrides map onto the ExperimentConfig dataclasses: `--ppo.num-envs 4096 --seed 3
+--run.checkpoint-every 20 --env.groups Sawyer:lift:osc,IIWA:door:osc`. A run writes to
+runs/<exp>/<name or UTC timestamp>/: config.json, metrics.csv, tb/ (TensorBoard),
+checkpoints/ (orbax, every run.checkpoint_every iterations, the newest run.keep_checkpoints
+kept) and eval_summary.json. `--resume RUN_DIR` continues from the newest checkpoint with the
+saved config (overrides may still change run.* settings); on CPU the result is bit-identical
+to an uninterrupted run. See docs/TRAINING.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import functools
+import json
+import logging
+import sys
+import time
+from pathlib import Path
+from typing import Any, NamedTuple
+
+import jax
+import jax.numpy as jnp
+
+from manimorph_jax import checkpoint, config, layout, logging_utils, ppo
+from manimorph_jax.config import ConfigError, ExperimentConfig
+
+
+class Trainer(NamedTuple):
+    """The compiled pieces of one experiment (shared by runs with the same config)."""
+
+    env: Any
+    nets: Any
+    fns: ppo.TrainFns
+    evaluate: Any
+
+
+def make_env(cfg: ExperimentConfig, envs_per_group: int):
+    """Builds the batched env of `cfg.env` with `envs_per_group` worlds in each group."""
+    groups = tuple((g.robot, g.task, g.control, envs_per_group) for g in cfg.env.groups)
+    if cfg.env.kind == "reacher":
+        from manimorph_jax.reacher import Reacher
+
+        return Reacher(groups=groups, episode_length=cfg.env.episode_length)
+    from manimorph_jax import env as env_lib
+    from manimorph_jax import multi_env
+
+    specs = [multi_env.GroupSpec(robot=r, task=t, control=c, batch=n) for r, t, c, n in groups]
+    multi = multi_env.make_multi_env(specs, cfg=env_lib.EnvConfig(horizon=cfg.env.episode_length))
+    return MjxEnv(multi, reach_reward=cfg.env.reward == "reach")
+
+
+class MjxEnv:
+    """The MJX multi-env (manimorph_jax.multi_env.MultiEnv) with the sizes PPO needs.
+
+    Attributes:
+      multi: the MultiEnv (one vmapped env.Env per group, concatenated along [B]).
+      num_envs: worlds B.
+      f_obs, f_ctx: token and context features per node.
+      reach_reward: replace the task reward by its "reward/reach" term (smoke-style runs).
+    """
+
+    def __init__(self, multi, *, reach_reward: bool = False):
+        self.multi = multi
+        self.num_envs = multi.batch
+        self.reach_reward = reach_reward
+        # Every group emits the same padded layout: one group's shapes are enough (tracing an
+        # MJX reset takes seconds per group).
+        obs = jax.eval_shape(multi.groups[0].env.reset, jax.random.PRNGKey(0)).obs
+        self.f_obs = obs.tokens.shape[-1]
+        self.f_ctx = obs.context.shape[-1]
+        if reach_reward and "reward/reach" not in multi.metric_names:
+            raise ConfigError("env.reward=reach needs a task with a reach term; metrics are: "
+                              + ", ".join(multi.metric_names))
+
+    def reset(self, key: jax.Array):
+        return self.multi.reset(key)
+
+    def step(self, state, action: jax.Array):
+        state = self.multi.step(state, action)
+        if self.reach_reward:
+            state = state.replace(reward=state.metrics["reward/reach"])
+        return state
+
+
+def make_networks(cfg: ExperimentConfig, env):
+    from manimorph_jax.networks import make_networks as _make
+
+    return _make(cfg.net, f_obs=env.f_obs, f_ctx=env.f_ctx, num_tasks=len(layout.TASKS))
+
+
+def _learning_key(cfg: ExperimentConfig):
+    """The parts of a config that decide the compiled programs (not run.* or seed)."""
+    return (cfg.env, cfg.ppo, cfg.net, cfg.run.num_devices, cfg.run.eval_episodes)
+
+
+@functools.lru_cache(maxsize=4)
+def _build(key) -> Trainer:
+    env_cfg, ppo_cfg, net_cfg, num_devices, eval_episodes = key
+    cfg = ExperimentConfig(name="_", env=env_cfg, ppo=ppo_cfg, net=net_cfg)
+    try:
+        mesh = ppo.make_mesh(num_devices)
+    except ValueError as e:
+        raise ConfigError(str(e)) from None
+    n_dev = mesh.devices.size
+    if cfg.envs_per_group % n_dev:
+        raise ConfigError(
+            f"{cfg.envs_per_group} worlds per group do not split over {n_dev} devices; make "
+            f"ppo.num_envs a multiple of {len(env_cfg.groups) * n_dev}"
+        )
+    env = make_env(cfg, cfg.envs_per_group)
+    nets = make_networks(cfg, env)
+    fns = ppo.make_train_fns(
+        env, nets, ppo_cfg, mesh=mesh, donate=True
+    )
+    evaluate = None
+    if eval_episodes > 0:
+        n_groups = len(env_cfg.groups)
+        eval_env = make_env(cfg, -(-eval_episodes // n_groups))
+        evaluate = ppo.make_eval_fn(eval_env, nets, ppo_cfg, episode_length=env_cfg.episode_length)
+    return Trainer(env=env, nets=nets, fns=fns, evaluate=evaluate)
+
+
+def build(cfg: ExperimentConfig) -> Trainer:
+    """Env, networks, jitted iteration and eval of `cfg`; cached so that repeated runs of one
+    config in a process (tests, resume) reuse the compiled programs."""
+    return _build(_learning_key(cfg))
+
+
+def _eval_key(cfg: ExperimentConfig) -> jax.Array:
+    return jax.random.fold_in(jax.random.PRNGKey(cfg.seed), 0xE7A1)
+
+
+def evaluate(trainer: Trainer, cfg: ExperimentConfig, state: ppo.TrainState) -> dict[str, float]:
+    """Deterministic evaluation (mean actions) over run.eval_episodes episodes."""
+    out = trainer.evaluate(state.params, state.normalizer, _eval_key(cfg))
+    out = {k: float(v) for k, v in jax.device_get(out).items()}
+    return {k: v for k, v in out.items() if not (k.startswith("eval/") and "/" in k[5:]
+            and out.get("eval/episodes/" + k.rsplit("/", 1)[1], 1.0) == 0.0)}
+
+
+def new_run_dir(cfg: ExperimentConfig) -> Path:
+    name = cfg.run.name or time.strftime("%Y%m%d-%H%M%S", time.gmtime())
+    return Path(cfg.run.out_dir) / cfg.name / name
+
+
+def train(
+    cfg: ExperimentConfig,
+    run_dir: str | Path | None = None,
+    *,
+    resume: bool = False,
+    quiet: bool = False,
+) -> tuple[ppo.TrainState, dict[str, float]]:
+    """Runs (or resumes) training: the one impure host loop.
+
+    Args:
+      cfg: the experiment (on resume: the saved config with any run.* overrides).
+      run_dir: output directory (default runs/<exp>/<name or timestamp>/).
+      resume: continue from the newest checkpoint in run_dir/checkpoints.
+      quiet: no progress lines.
+
+    Returns:
+      (final TrainState, summary dict with the last logged metrics and the evaluation).
+
+    Raises:
+      ConfigError, checkpoint.CheckpointError: one-line problems with the inputs.
+    """
+    run_dir = Path(run_dir) if run_dir is not None else new_run_dir(cfg)
+    trainer = build(cfg)
+    fns = trainer.fns
+    ckpt_dir = run_dir / "checkpoints"
+    if resume:
+        state, step = checkpoint.restore(ckpt_dir, fns.abstract_state())
+        if int(state.iteration) != step:
+            raise checkpoint.CheckpointError(
+                f"checkpoint {ckpt_dir}/{step} holds iteration {int(state.iteration)}"
+            )
+    else:
+        if ckpt_dir.exists() and checkpoint.latest_step(ckpt_dir) is not None:
+            raise ConfigError(f"{run_dir} already holds checkpoints; use --resume {run_dir} or a new --name")
+        run_dir.mkdir(parents=True, exist_ok=True)
+        state = fns.init(jax.random.PRNGKey(cfg.seed))
+    config.save_json(cfg, run_dir / "config.json")
+
+    start = int(state.iteration)
+    total = cfg.ppo.num_iterations
+    stop = total if cfg.run.stop_after is None else min(total, start + cfg.run.stop_after)
+    steps = cfg.ppo.steps_per_iteration
+    logger = logging_utils.MetricsLogger(
+        run_dir, tensorboard=cfg.run.tensorboard, start_iteration=start, start_step=start * steps
+    )
+    progress = logging_utils.Progress(total, steps, start_iteration=start)
+    mngr = checkpoint.manager(ckpt_dir, cfg.run.keep_checkpoints)
+    summary: dict[str, float] = {}
+    acc, n_acc = None, 0
+    if not quiet:
+        print(f"run {run_dir}: {cfg.name}, {cfg.ppo.num_envs} worlds on {fns.mesh.devices.size} "
+              f"device(s), iterations {start} -> {stop} of {total}", flush=True)
+    try:
+        it = start
+        while it < stop:
+            state, metrics = fns.iteration(state)
+            it += 1
+            if fns.trace_count() > 1 and not quiet and it == start + 2:
+                print(f"warning: the iteration was traced {fns.trace_count()} times (recompiled)",
+                      file=sys.stderr, flush=True)
+            # Accumulate on device (async); sync only when logging.
+            acc = metrics if acc is None else jax.tree.map(jnp.add, acc, metrics)
+            n_acc += 1
+            if it % cfg.run.log_every == 0 or it == stop:
+                summary = logging_utils.summarize(jax.device_get(acc), n_acc)
+                acc, n_acc = None, 0
+                logger.write(it, it * steps, summary)
+                if not quiet:
+                    progress.print(it, summary)
+            if it % cfg.run.checkpoint_every == 0 or it == stop:
+                checkpoint.save(mngr, it, state)
+            if trainer.evaluate is not None and cfg.run.eval_every and it % cfg.run.eval_every == 0 and it != total:
+                ev = evaluate(trainer, cfg, state)
+                logger.write_scalars(it * steps, ev)
+        if trainer.evaluate is not None and it == total:
+            ev = evaluate(trainer, cfg, state)
+            logger.write_scalars(it * steps, ev)
+            summary = {**summary, **ev}
+            (run_dir / "eval_summary.json").write_text(
+                json.dumps({"iteration": it, "env_steps": it * steps, **ev}, indent=2) + "\n"
+            )
+            if not quiet:
+                print("eval: " + ", ".join(f"{k} {v:.3f}" for k, v in ev.items()
+                                          if k in ("eval/return", "eval/success")
+                                          or k.startswith("eval/success/")), flush=True)
+    finally:
+        logger.close()
+        mngr.close()
+    return state, summary
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="python -m manimorph_jax.train",
+        description="Train a registered experiment; other --a.b value flags override its config.",
+    )
+    p.add_argument("--exp", default="smoke", help="experiment name (see --list)")
+    p.add_argument("--name", default=None, help="run directory name (default: UTC timestamp)")
+    p.add_argument("--resume", default=None, help="run directory to continue from its last checkpoint")
+    p.add_argument("--list", action="store_true", help="list the experiments and exit")
+    p.add_argument("--print-config", action="store_true", help="print the resolved config and exit")
+    return p
+
+
+def resolve(argv: list[str]) -> tuple[ExperimentConfig, Path | None, bool, argparse.Namespace]:
+    """Parses the CLI into (config, run_dir, resume, namespace) without running anything."""
+    args, rest = _parser().parse_known_args(argv)
+    if args.resume:
+        run_dir = Path(args.resume)
+        cfg_path = run_dir / "config.json"
+        if not cfg_path.exists():
+            raise checkpoint.CheckpointError(f"cannot resume: {cfg_path} does not exist")
+        cfg = config.load_json(cfg_path)
+        if args.exp != cfg.name and any(a == "--exp" or a.startswith("--exp=") for a in argv):
+            # `make train RESUME=...` always passes --exp (default smoke): the run decides.
+            print(f"note: resuming {cfg.name} from {run_dir}; --exp {args.exp} is ignored", file=sys.stderr)
+        new = config.apply_overrides(cfg, rest)
+        changed = [f.name for f in dataclasses.fields(cfg) if f.name != "run" and getattr(cfg, f.name) != getattr(new, f.name)]
+        if changed:
+            raise ConfigError(f"--resume keeps the saved config; only --run.* overrides are allowed (changed: {', '.join(changed)})")
+        return new, run_dir, True, args
+    cfg = config.apply_overrides(config.get_experiment(args.exp), rest)
+    if args.name:
+        cfg = dataclasses.replace(cfg, run=dataclasses.replace(cfg.run, name=args.name))
+    return cfg, None, False, args
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    logging.getLogger("absl").setLevel(logging.WARNING)
+    try:
+        cfg, run_dir, resume, args = resolve(argv)
+        if args.list:
+            for name in config.experiment_names():
+                print(name)
+            return 0
+        if args.print_config:
+            print(json.dumps(config.to_dict(cfg), indent=2))
+            return 0
+        train(cfg, run_dir, resume=resume)
+    except (ConfigError, checkpoint.CheckpointError) as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

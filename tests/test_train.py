@@ -1,0 +1,217 @@
+"""Experiments registry, CLI overrides, the train host loop, checkpoints and resume.
+
+The smoke experiment is compiled once per session (train.build caches by config) and shared
+by the learning test and the resume test.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import json
+import shutil
+from pathlib import Path
+
+import jax
+import numpy as np
+import pytest
+
+from manimorph_jax import checkpoint, config, layout, train
+from manimorph_jax.config import ConfigError
+
+
+def _one_line(msg: str) -> bool:
+    return "\n" not in str(msg).strip()
+
+
+# ----------------------------------------------------------------------------- registry/config
+
+
+def test_registry_has_every_named_experiment():
+    names = config.experiment_names()
+    expected = {"smoke", "multi_osc", "multi_jnt"}
+    expected |= {f"{b}_{c}" for b in ("allnodes", "metamorph", "modumorph", "latefusion") for c in layout.CONTROLS}
+    expected |= {f"{r.lower()}_{t}_{c}" for r in layout.ROBOTS for t in layout.TASKS for c in layout.CONTROLS}
+    assert expected <= set(names)
+    multi = config.get_experiment("multi_osc")
+    assert len(multi.env.groups) == 12 and {g.control for g in multi.env.groups} == {"osc"}
+    assert {(g.robot, g.task) for g in multi.env.groups} == {(r, t) for r in layout.ROBOTS for t in layout.TASKS}
+    single = config.get_experiment("sawyer_lift_osc")
+    assert [g.name for g in single.env.groups] == ["Sawyer_lift_osc"]
+    assert type(config.get_experiment("metamorph_jnt").net).__name__ == "MetaMorphConfig"
+    assert config.get_experiment("allnodes_osc").net.variant == "all_nodes"
+    assert config.get_experiment("latefusion_jnt").net.late_fusion
+    assert config.get_experiment("smoke").env.kind == "reacher"
+    with pytest.raises(ConfigError) as e:
+        config.get_experiment("nope")
+    assert _one_line(e.value) and "unknown experiment 'nope'" in str(e.value) and "smoke" in str(e.value)
+
+
+def test_overrides_map_onto_dataclasses():
+    base = config.get_experiment("multi_osc")
+    cfg = config.apply_overrides(
+        base,
+        ["--ppo.num-envs", "24", "--seed", "3", "--run.name=abc", "--ppo.value-clip-eps", "none",
+         "--ppo.normalize-observations", "false", "--net.d-model", "64",
+         "--env.groups", "Sawyer:lift:osc,IIWA:door:jnt"],
+    )
+    assert cfg.ppo.num_envs == 24 and cfg.seed == 3 and cfg.run.name == "abc"
+    assert cfg.ppo.value_clip_eps is None and cfg.ppo.normalize_observations is False
+    assert cfg.net.d_model == 64 and type(cfg.net) is type(base.net)
+    assert [g.name for g in cfg.env.groups] == ["Sawyer_lift_osc", "IIWA_door_jnt"]
+    assert base.ppo.num_envs == 3072  # the registry entry is untouched
+    assert cfg.envs_per_group == 12
+
+
+@pytest.mark.parametrize(
+    "args, needle",
+    [
+        (["--ppo.num-env", "3"], "valid fields here: --ppo.num-envs"),
+        (["--nope", "3"], "--ppo"),
+        (["--ppo.num-envs", "many"], "expected int"),
+        (["--env.kind", "gym"], "valid choices: mjx, reacher"),
+        (["--env.groups", "Sawyer:lift:hover"], "valid choices: osc, jnt"),
+        (["--ppo.num-envs", "3073"], "multiple of the 12 env groups"),
+        (["--ppo.lr-schedule", "step"], "valid choices: constant, linear, cosine"),
+        (["--ppo", "1"], "needs a sub-field"),
+        (["stray"], "unexpected argument"),
+    ],
+)
+def test_bad_override_is_one_line_error(args, needle):
+    with pytest.raises(ConfigError) as e:
+        config.apply_overrides(config.get_experiment("multi_osc"), args)
+    assert _one_line(e.value), str(e.value)
+    assert needle in str(e.value), str(e.value)
+
+
+def test_config_json_round_trip(tmp_path):
+    cfg = config.apply_overrides(config.get_experiment("modumorph_jnt"), ["--seed", "7", "--net.num-layers", "2"])
+    config.save_json(cfg, tmp_path / "config.json")
+    assert config.load_json(tmp_path / "config.json") == cfg
+
+
+def test_cli_errors_are_one_line(tmp_path, capsys):
+    assert train.main(["--exp", "nope"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "known: smoke" in err
+    assert train.main(["--resume", str(tmp_path / "missing")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "config.json does not exist" in err
+    assert train.main(["--exp", "smoke", "--ppo.bogus", "1"]) == 2
+    assert "valid fields here" in capsys.readouterr().err
+    assert train.main(["--list"]) == 0
+    assert "multi_osc" in capsys.readouterr().out
+
+
+# ----------------------------------------------------------------------------- smoke / resume
+
+SMOKE = config.get_experiment("smoke")
+
+
+def _cfg(tmp: Path, name: str, **run) -> config.ExperimentConfig:
+    return dataclasses.replace(
+        SMOKE, run=dataclasses.replace(SMOKE.run, out_dir=str(tmp), name=name, tensorboard=False, log_every=1, **run)
+    )
+
+
+def _rows(run_dir: Path) -> list[dict]:
+    with (run_dir / "metrics.csv").open() as f:
+        return list(csv.DictReader(f))
+
+
+@pytest.fixture(scope="module")
+def smoke_run(tmp_path_factory):
+    """The whole smoke experiment, as `make train` runs it (TensorBoard on)."""
+    tmp = tmp_path_factory.mktemp("smoke")
+    cfg = dataclasses.replace(
+        SMOKE, run=dataclasses.replace(SMOKE.run, out_dir=str(tmp), name="full", log_every=1)
+    )
+    state, summary = train.train(cfg, quiet=True)
+    return cfg, tmp / "smoke" / "full", state, summary
+
+
+def test_smoke_learns_and_writes_outputs(smoke_run):
+    cfg, run_dir, state, summary = smoke_run
+    rows = _rows(run_dir)
+    assert len(rows) == cfg.ppo.num_iterations
+    ret = np.array([float(r["train/return"]) for r in rows if r.get("train/return")])
+    first, last = ret[:3].mean(), ret[-3:].mean()
+    # Random-policy return is ~7 (50 steps of 1 - tanh(2 d)); it must at least double.
+    assert last > 2.0 * first and last > first + 8.0, ret
+    ev = json.loads((run_dir / "eval_summary.json").read_text())
+    assert ev["eval/episodes"] >= cfg.run.eval_episodes
+    assert ev["eval/return"] > 2.0 * first and ev["eval/success"] >= 0.5, ev
+    # Outputs: config, CSV, TensorBoard, the newest K checkpoints.
+    assert config.load_json(run_dir / "config.json") == cfg
+    assert any((run_dir / "tb").iterdir())
+    steps = sorted(int(p.name) for p in (run_dir / "checkpoints").iterdir() if p.name.isdigit())
+    n = cfg.ppo.num_iterations
+    assert steps == [n - cfg.run.checkpoint_every * i for i in reversed(range(cfg.run.keep_checkpoints))]
+    assert int(state.iteration) == n
+
+
+def test_resume_is_bit_identical(tmp_path, smoke_run):
+    del smoke_run  # Only to share its compiled program (same learning config).
+    state_a, _ = train.train(_cfg(tmp_path, "straight", stop_after=4, checkpoint_every=2), quiet=True)
+    train.train(_cfg(tmp_path, "cut", stop_after=2, checkpoint_every=2), quiet=True)
+    run_b = tmp_path / "smoke" / "cut"
+    assert checkpoint.latest_step(run_b / "checkpoints") == 2
+    # Resume through the CLI path: the saved config plus a run.* override.
+    cfg_b, run_dir, resume, _ = train.resolve(["--resume", str(run_b), "--run.stop-after", "2"])
+    assert resume and run_dir == run_b and cfg_b.run.stop_after == 2
+    state_b, _ = train.train(cfg_b, run_dir, resume=True, quiet=True)
+    leaves_a = jax.tree_util.tree_flatten_with_path(jax.device_get(state_a))[0]
+    leaves_b = jax.tree.leaves(jax.device_get(state_b))
+    assert int(state_b.iteration) == 4
+    for (path, a), b in zip(leaves_a, leaves_b):
+        assert np.array_equal(np.asarray(a), np.asarray(b)), jax.tree_util.keystr(path)
+    # The CSV reads as one run: resumed rows equal the uninterrupted ones.
+    assert _rows(run_b) == _rows(tmp_path / "smoke" / "straight")
+    # A different learning config cannot be resumed into.
+    with pytest.raises(ConfigError, match="only --run"):
+        train.resolve(["--resume", str(run_b), "--ppo.num-envs", "32"])
+
+
+def test_missing_or_corrupt_checkpoint_is_one_line_error(tmp_path, smoke_run, capsys):
+    cfg, run_dir, _, _ = smoke_run
+    run = tmp_path / "run"
+    shutil.copytree(run_dir, run)
+    # No checkpoints at all.
+    shutil.rmtree(run / "checkpoints")
+    (run / "checkpoints").mkdir()
+    assert train.main(["--resume", str(run)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "no checkpoint in" in err
+    # A corrupt checkpoint: every array file truncated.
+    shutil.rmtree(run / "checkpoints")
+    shutil.copytree(run_dir / "checkpoints", run / "checkpoints")
+    latest = run / "checkpoints" / str(checkpoint.latest_step(run / "checkpoints"))
+    for f in latest.rglob("*"):
+        if f.is_file() and "metadata" not in f.name:
+            f.write_bytes(b"\0garbage")
+    assert train.main(["--resume", str(run)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "cannot restore checkpoint" in err, err
+
+
+def test_checkpoint_round_trips_any_pytree_and_typed_keys(tmp_path):
+    state = {
+        "typed": jax.random.split(jax.random.key(0), 3),
+        "raw": jax.random.PRNGKey(1),
+        "x": np.arange(6, dtype=np.float32).reshape(2, 3),
+        "n": np.int32(7),
+    }
+    mngr = checkpoint.manager(tmp_path / "ck", keep=2)
+    for step in (1, 2, 3):
+        checkpoint.save(mngr, step, state)
+    mngr.close()
+    assert checkpoint.latest_step(tmp_path / "ck") == 3
+    assert sorted(int(p.name) for p in (tmp_path / "ck").iterdir() if p.name.isdigit()) == [2, 3]
+    restored, step = checkpoint.restore(tmp_path / "ck", jax.eval_shape(lambda: state))
+    assert step == 3 and restored["typed"].dtype == state["typed"].dtype
+    np.testing.assert_array_equal(jax.random.key_data(restored["typed"]), jax.random.key_data(state["typed"]))
+    np.testing.assert_array_equal(restored["x"], state["x"])
+    # A template of another structure is refused in one line.
+    with pytest.raises(checkpoint.CheckpointError) as e:
+        checkpoint.restore(tmp_path / "ck", jax.eval_shape(lambda: {**state, "y": np.zeros(2)}))
+    assert _one_line(e.value)
