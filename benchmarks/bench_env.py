@@ -1,0 +1,157 @@
+"""Env throughput of the multi-env vs pure MJX physics of the same scenes and batch.
+
+    make bench-env ARGS="--batch 8192 --steps 50 --control osc"
+    .venv/bin/python benchmarks/bench_env.py --groups osc:Sawyer_lift --batch 4 --steps 2 --substeps 2
+
+Measures, on whatever device JAX uses:
+  - compile time of the jitted multi-env step (and of the pure-physics step);
+  - env steps/s: a jitted lax.scan of `steps` multi-env steps (random actions drawn inside jit,
+    auto-resets included), batch B over all groups;
+  - physics steps/s: the same scenes and per-group batches, `substeps` x mjx.step per control
+    step with a random ctrl, no controller/obs/reward/reset: the bound for the env;
+  - ratio env / physics (target >= 0.8).
+Prints a table and writes <out>.json and <out>.md. robosuite's own env.step() speed is read from
+benchmarks/results/robosuite_cpu.json when that file exists.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import pathlib
+import platform
+import time
+
+import jax
+import jax.numpy as jnp
+from mujoco import mjx
+
+from manimorph_jax import env as env_lib
+from manimorph_jax import multi_env as menv
+from manimorph_jax.layout import A_SLOT, N_MAX
+
+RESULTS = pathlib.Path(__file__).resolve().parent / "results"
+
+
+def _block(x):
+    return jax.tree_util.tree_map(lambda a: a.block_until_ready() if hasattr(a, "block_until_ready") else a, x)
+
+
+def bench_env(me: menv.MultiEnv, steps: int, key):
+    def rollout(state, key):
+        def body(s, k):
+            a = jax.random.uniform(k, (me.batch, N_MAX, A_SLOT), minval=-1.0, maxval=1.0)
+            s = me.step(s, a)
+            return s, s.reward.mean()
+        return jax.lax.scan(body, state, jax.random.split(key, steps))
+
+    k0, k1, k2 = jax.random.split(key, 3)
+    t = time.perf_counter()
+    reset = jax.jit(me.reset).lower(k0).compile()
+    t_reset = time.perf_counter() - t
+    state = _block(reset(k0))
+    t = time.perf_counter()
+    step_c = jax.jit(me.step).lower(state, jnp.zeros((me.batch, N_MAX, A_SLOT))).compile()
+    t_step = time.perf_counter() - t
+    del step_c
+    run = jax.jit(rollout).lower(state, k1).compile()
+    state, _ = _block(run(state, k1))  # warm-up
+    t = time.perf_counter()
+    state, r = _block(run(state, k2))
+    dt = time.perf_counter() - t
+    return {"compile_reset_s": t_reset, "compile_step_s": t_step, "env_steps_per_s": me.batch * steps / dt,
+            "rollout_s": dt, "mean_reward": float(r.mean()), "state": state}
+
+
+def bench_physics(me: menv.MultiEnv, state: menv.MultiState, steps: int, substeps: int, key):
+    """Pure physics of the same groups: substeps x mjx.step per control step, random ctrl."""
+    models = [g.env.mjx_model for g in me.groups]
+
+    def step_all(datas, key):
+        keys = jax.random.split(key, len(datas))
+        out = []
+        for m, d, k in zip(models, datas, keys):
+            lo, hi = m.actuator_ctrlrange[:, 0], m.actuator_ctrlrange[:, 1]
+            ctrl = jax.random.uniform(k, d.ctrl.shape, minval=lo, maxval=hi)
+
+            def one(d, c, m=m):
+                d = d.replace(ctrl=c)
+                return jax.lax.fori_loop(0, substeps, lambda i, d: mjx.step(m, d), d)
+
+            out.append(jax.vmap(one)(d, ctrl))
+        return tuple(out)
+
+    def rollout(datas, key):
+        def body(ds, k):
+            return step_all(ds, k), None
+        return jax.lax.scan(body, datas, jax.random.split(key, steps))[0]
+
+    datas = tuple(g.data for g in state.groups)
+    k1, k2 = jax.random.split(key)
+    t = time.perf_counter()
+    jax.jit(step_all).lower(datas, k1).compile()
+    t_compile = time.perf_counter() - t
+    run = jax.jit(rollout).lower(datas, k1).compile()
+    datas = _block(run(datas, k1))
+    t = time.perf_counter()
+    _block(run(datas, k2))
+    dt = time.perf_counter() - t
+    return {"compile_step_s": t_compile, "physics_steps_per_s": me.batch * steps / dt, "rollout_s": dt}
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--batch", type=int, default=8192, help="total worlds over all groups")
+    p.add_argument("--steps", type=int, default=50, help="control steps per timed rollout")
+    p.add_argument("--control", choices=("osc", "jnt"), default="osc")
+    p.add_argument("--groups", default=None,
+                   help="group set (multi_osc, multi_jnt, or <control>:<Robot>_<task>,...); "
+                        "default multi_<control>")
+    p.add_argument("--substeps", type=int, default=25)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", default=str(RESULTS / "bench_env"), help="output path without suffix")
+    args = p.parse_args(argv)
+    groups = args.groups or f"multi_{args.control}"
+    cfg = env_lib.EnvConfig(control=args.control, n_substeps=args.substeps)
+    t = time.perf_counter()
+    me = menv.make_multi_env(groups, args.batch, cfg)
+    t_build = time.perf_counter() - t
+    key = jax.random.PRNGKey(args.seed)
+    ke, kp = jax.random.split(key)
+    env_res = bench_env(me, args.steps, ke)
+    phys = bench_physics(me, env_res.pop("state"), args.steps, args.substeps, kp)
+    dev = jax.devices()[0]
+    res = {
+        "groups": me.describe(), "group_set": groups, "batch": me.batch, "steps": args.steps,
+        "substeps": args.substeps, "device": f"{dev.platform}:{getattr(dev, 'device_kind', '')}",
+        "jax": jax.__version__, "python": platform.python_version(), "build_s": t_build,
+        **env_res, "physics": phys,
+        "ratio_env_over_physics": env_res["env_steps_per_s"] / phys["physics_steps_per_s"],
+    }
+    rs = RESULTS / "robosuite_cpu.json"
+    if rs.exists():
+        res["robosuite_cpu"] = json.loads(rs.read_text())
+    rows = [
+        ("device", res["device"]),
+        ("groups / batch", f"{len(me.groups)} ({groups}) / {me.batch}"),
+        ("compile multi-env step (s)", f"{env_res['compile_step_s']:.1f}"),
+        ("compile reset (s)", f"{env_res['compile_reset_s']:.1f}"),
+        ("compile physics step (s)", f"{phys['compile_step_s']:.1f}"),
+        ("env steps/s", f"{env_res['env_steps_per_s']:.0f}"),
+        ("physics steps/s (same scenes, batch)", f"{phys['physics_steps_per_s']:.0f}"),
+        ("ratio env / physics", f"{res['ratio_env_over_physics']:.3f}"),
+    ]
+    w = max(len(r[0]) for r in rows)
+    print("\n".join(f"{a:<{w}}  {b}" for a, b in rows))
+    out = pathlib.Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.with_suffix(".json").write_text(json.dumps(res, indent=2, default=str))
+    md = ["| metric | value |", "|---|---|"] + [f"| {a} | {b} |" for a, b in rows]
+    out.with_suffix(".md").write_text(
+        f"Command: `bench_env.py --batch {args.batch} --steps {args.steps} --groups {groups} "
+        f"--substeps {args.substeps}`\n\n" + "\n".join(md) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

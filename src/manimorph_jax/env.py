@@ -1,0 +1,281 @@
+"""Single-group environment: one (robot, task, control) scene, pure reset/step.
+
+    env = Env(scene, task, EnvConfig(control="osc"))
+    state = env.reset(key)                    # one world; jax.vmap(env.reset) for a batch
+    state = env.step(state, action)           # action: [N_MAX, A_SLOT] in the padded node layout
+
+A step is robosuite's env.step(): the controller's goal is set from the action once, then
+`n_substeps` physics substeps of 2 ms run with the torques recomputed from the state at every
+substep (controllers.control_step), then the task updates its state and the reward terms,
+success and termination are read from the resulting data (like robosuite, without an extra
+forward pass: kinematics are those of the last substep). Worlds that terminate, reach the
+horizon or go non-finite (NaN guard) are reset inside `step`; the returned State then holds the
+new episode's first observation, and `info["final_obs"]` the finished episode's last one.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+import flax.struct
+import jax
+import jax.numpy as jnp
+import numpy as np
+from mujoco import mjx
+
+from manimorph_jax import controllers as ctl
+from manimorph_jax import graph as graph_lib
+from manimorph_jax.layout import A_SLOT, GRIPPER_SLOT, JOINT_SLOT, N_MAX, ROBOTS, TASKS, Obs
+
+
+@dataclasses.dataclass(frozen=True, kw_only=True)
+class EnvConfig:
+    """Env settings.
+
+    Attributes:
+      control: "osc" (OSC_POSE) or "jnt" (JOINT_VELOCITY).
+      n_substeps: physics substeps per control step (robosuite: 25 x 2 ms = 20 Hz).
+      horizon: control steps per episode; None takes the task's (500).
+      init_noise: std of robosuite's gaussian arm-pose noise at reset (rad).
+    """
+
+    control: str = "osc"
+    n_substeps: int = 25
+    horizon: int | None = None
+    init_noise: float = ctl.INIT_NOISE
+
+    def __post_init__(self):
+        if self.control not in ctl.CONTROLS:
+            raise ValueError(f"unknown control {self.control!r}; valid: {', '.join(ctl.CONTROLS)}")
+        if self.n_substeps < 1:
+            raise ValueError(f"n_substeps must be >= 1, got {self.n_substeps}")
+        if self.horizon is not None and self.horizon < 1:
+            raise ValueError(f"horizon must be >= 1 or None, got {self.horizon}")
+
+
+@flax.struct.dataclass
+class State:
+    """Env state of one world (a leading [B] when batched).
+
+    Attributes:
+      data: mjx.Data.
+      obs: Obs in the padded node layout.
+      reward: [] float32.
+      done: [] bool, termination (no bootstrap).
+      truncation: [] bool, horizon reached (bootstrap from info["final_obs"]).
+      metrics: "reward/<term>" raw task terms, "env/success", "env/nan_reset".
+      info: "steps" [] int32 steps in the current episode, "key" PRNG key for the next reset,
+        "tstate" task state, "ctrl" controllers.ControllerState, "final_obs" Obs before an
+        auto-reset (equals obs otherwise), "episode_return" [] running return.
+    """
+
+    data: mjx.Data
+    obs: Obs
+    reward: jax.Array
+    done: jax.Array
+    truncation: jax.Array
+    metrics: dict[str, jax.Array]
+    info: dict[str, Any]
+
+
+class Env:
+    """One (robot, task, control) group. Static; `reset` and `step` are pure and jit/vmap-able."""
+
+    def __init__(self, scene: Any, task: Any, cfg: EnvConfig = EnvConfig(), *,
+                 robot: str | None = None):
+        """Binds a scene and a task.
+
+        Args:
+          scene: scenes.Scene, or any object with `mj_model` and `mjx_model` (tests use a
+            small inline MJCF; then `robot` names its robosuite robot or a test gripper/init
+            pose must be set by the scene: see controllers.ArmSpec.from_mj_model).
+          task: the task object (manimorph_jax.tasks.make_task(...)).
+          cfg: EnvConfig.
+          robot: robot name when the scene has no `spec`.
+        """
+        self.scene = scene
+        self.task = task
+        self.cfg = cfg
+        m = scene.mj_model
+        sp = getattr(scene, "spec", None)
+        if sp is not None and hasattr(sp, "arm_qpos_adr"):
+            self.arm = ctl.ArmSpec.from_scene(scene)
+            self.robot = sp.robot
+            init_qpos = np.asarray(sp.init_qpos, np.float64)
+        else:
+            self.arm = getattr(scene, "arm_spec", None) or ctl.ArmSpec.from_mj_model(m, robot)
+            self.robot = robot or "test"
+            init_qpos = np.array(m.qpos0, np.float64)
+        init_qpos[self.arm.arm_qpos] = self.arm.init_qpos
+        if self.arm.grip_qpos.shape[0]:
+            init_qpos[self.arm.grip_qpos] = self.arm.grip_init_qpos
+        self._init_qpos = init_qpos
+        self.mjx_model = scene.mjx_model
+        obj_ctx = task.object_context(scene)
+        self.graph = graph_lib.build_graph(m, self.arm, obj_ctx)
+        self.act_mask = self.graph.act_mask(cfg.control)
+        self.horizon = int(cfg.horizon if cfg.horizon is not None else task.horizon)
+        self.task_id = int(getattr(task, "task_id", _task_id(task)))
+        self.robot_id = ROBOTS.index(self.robot) if self.robot in ROBOTS else -1
+        self._data0 = mjx.make_data(self.mjx_model)
+
+    # ------------------------------------------------------------------ actions
+    def split_action(self, action: jax.Array) -> tuple[jax.Array, jax.Array]:
+        """[N_MAX, A_SLOT] padded action -> (arm action [6] or [7], gripper action [])."""
+        g = self.graph
+        if self.cfg.control == "osc":
+            arm = action[g.hand_node, 0:6]
+        else:
+            arm = action[g.joint_nodes, JOINT_SLOT]
+        grip = action[g.hand_node, GRIPPER_SLOT] if g.has_gripper else jnp.zeros((), action.dtype)
+        return arm, grip
+
+    def native_to_padded(self, native: jax.Array) -> jax.Array:
+        """robosuite's flat action ([6 or 7] arm + [1] gripper) -> [N_MAX, A_SLOT]."""
+        g = self.graph
+        out = jnp.zeros((N_MAX, A_SLOT), native.dtype)
+        n = 6 if self.cfg.control == "osc" else self.arm.n_arm
+        if self.cfg.control == "osc":
+            out = out.at[g.hand_node, 0:6].set(native[:6])
+        else:
+            out = out.at[g.joint_nodes, JOINT_SLOT].set(native[:n])
+        if g.has_gripper:
+            out = out.at[g.hand_node, GRIPPER_SLOT].set(native[n])
+        return out
+
+    # ------------------------------------------------------------------ obs
+    def observe(self, d: mjx.Data, cs: ctl.ControllerState, tstate: Any) -> Obs:
+        """Obs of one world from its data, controller memory and task state."""
+        feats = self.task.object_features(self.mjx_model, d, tstate)
+        tokens = graph_lib.node_tokens(self.graph, self.arm, self.mjx_model, d, cs, feats)
+        return Obs(
+            tokens=tokens.astype(jnp.float32),
+            context=jnp.asarray(self.graph.context),
+            node_mask=jnp.asarray(self.graph.node_mask),
+            act_mask=jnp.asarray(self.act_mask),
+            task_id=jnp.asarray(self.task_id, jnp.int32),
+            robot_id=jnp.asarray(self.robot_id, jnp.int32),
+        )
+
+    def _metrics(self, terms, success, nan) -> dict[str, jax.Array]:
+        out = {f"reward/{k}": jnp.asarray(v, jnp.float32) for k, v in terms.items()}
+        out["env/success"] = jnp.asarray(success, jnp.float32)
+        out["env/nan_reset"] = jnp.asarray(nan, jnp.float32)
+        return out
+
+    # ------------------------------------------------------------------ reset / step
+    def reset(self, key: jax.Array) -> State:
+        """A fresh episode: robosuite's noisy arm init pose, gripper init, task placement."""
+        k_noise, k_task, k_next = jax.random.split(key, 3)
+        m = self.mjx_model
+        d = self._data0
+        dtype = d.qpos.dtype
+        q_arm = jnp.asarray(self.arm.init_qpos, dtype) + self.cfg.init_noise * jax.random.normal(
+            k_noise, (self.arm.n_arm,), dtype)
+        qpos = jnp.asarray(self._init_qpos, dtype).at[self.arm.arm_qpos].set(q_arm)
+        d = d.replace(qpos=qpos, qvel=jnp.zeros_like(d.qvel), ctrl=jnp.zeros_like(d.ctrl),
+                      act=jnp.zeros_like(d.act))
+        d, tstate = self.task.reset(k_task, m, d)
+        d = mjx.forward(m, d)
+        cs = ctl.init_controller_state(self.arm, q_arm)
+        obs = self.observe(d, cs, tstate)
+        terms = self.task.reward_terms(m, d, tstate)
+        zero_terms = {k: jnp.zeros_like(jnp.asarray(v, jnp.float32)) for k, v in terms.items()}
+        return State(
+            data=d,
+            obs=obs,
+            reward=jnp.zeros((), jnp.float32),
+            done=jnp.zeros((), bool),
+            truncation=jnp.zeros((), bool),
+            metrics=self._metrics(zero_terms, False, False),
+            info={
+                "steps": jnp.zeros((), jnp.int32),
+                "key": k_next,
+                "tstate": tstate,
+                "ctrl": cs,
+                "final_obs": obs,
+                "episode_return": jnp.zeros((), jnp.float32),
+            },
+        )
+
+    def step(self, state: State, action: jax.Array) -> State:
+        """One 20 Hz control step with auto-reset.
+
+        Args:
+          state: the world's State.
+          action: [N_MAX, A_SLOT] in [-1, 1]; slots outside act_mask are ignored.
+        Returns:
+          The next State (after an auto-reset where done | truncation).
+        """
+        m = self.mjx_model
+        arm_a, grip_a = self.split_action(jnp.asarray(action, state.data.qpos.dtype))
+        d, cs = ctl.control_step(self.cfg.control, m, self.arm, state.data, state.info["ctrl"],
+                                 arm_a, grip_a, self.cfg.n_substeps)
+        tstate = self.task.after_step(m, d, state.info["tstate"])
+        terms = self.task.reward_terms(m, d, tstate)
+        reward = jnp.asarray(self.task.reward(terms), jnp.float32)
+        success = self.task.success(m, d, tstate)
+        terminated = jnp.asarray(self.task.terminated(m, d, tstate), bool)
+        steps = state.info["steps"] + 1
+
+        nan = ~(jnp.all(jnp.isfinite(d.qpos)) & jnp.all(jnp.isfinite(d.qvel))
+                & jnp.isfinite(reward))
+        reward = jnp.where(nan, 0.0, reward)
+        terms = {k: jnp.where(nan, 0.0, jnp.asarray(v, jnp.float32)) for k, v in terms.items()}
+        success = jnp.where(nan, False, success)
+        terminated = terminated | nan
+        truncation = (steps >= self.horizon) & ~terminated
+        obs = self.observe(d, cs, tstate)
+        obs = obs.replace(tokens=jnp.where(nan, 0.0, obs.tokens))
+        episode_return = state.info["episode_return"] + reward
+
+        k_reset, k_next = jax.random.split(state.info["key"])
+        fresh = self.reset(k_reset)
+        reset = terminated | truncation
+
+        def pick(a, b):
+            return jax.tree_util.tree_map(lambda x, y: jnp.where(reset, x, y), a, b)
+
+        info = {
+            "steps": jnp.where(reset, 0, steps),
+            "key": jnp.where(reset, fresh.info["key"], k_next),
+            "tstate": pick(fresh.info["tstate"], tstate),
+            "ctrl": pick(fresh.info["ctrl"], cs),
+            "final_obs": obs,
+            "episode_return": jnp.where(reset, 0.0, episode_return),
+        }
+        return State(
+            data=pick(fresh.data, d),
+            obs=pick(fresh.obs, obs),
+            reward=reward,
+            done=terminated,
+            truncation=truncation,
+            metrics=self._metrics(terms, success, nan),
+            info=info,
+        )
+
+
+def _task_id(task: Any) -> int:
+    name = type(task).__name__.lower()
+    return TASKS.index(name) if name in TASKS else -1
+
+
+def make_env(robot: str, task: str, cfg: EnvConfig = EnvConfig(), *, variant: str | None = None,
+             task_cfg: Any = None) -> Env:
+    """Env for an exported scene: scenes.load_scene + tasks.make_task."""
+    from manimorph_jax.scenes import load_scene
+    from manimorph_jax.tasks import make_task
+
+    scene = load_scene(robot, task, variant)
+    return Env(scene, make_task(task, scene, task_cfg), cfg)
+
+
+def batch_reset(env: Env, key: jax.Array, batch: int) -> State:
+    """[batch] worlds: vmap of env.reset over split keys."""
+    return jax.vmap(env.reset)(jax.random.split(key, batch))
+
+
+def batch_step(env: Env, state: State, action: jax.Array) -> State:
+    """vmap of env.step. action: [B, N_MAX, A_SLOT]."""
+    return jax.vmap(env.step)(state, action)

@@ -1,0 +1,315 @@
+"""Env and multi-env: auto-reset, truncation vs termination, NaN guard, action routing, padding,
+no recompilation, and robosuite's 1 s reaching trajectory on an exported scene.
+
+Most tests run a tiny inline 7-joint arm (robosuite's naming, no contacts, no joint limits, so
+no constraint rows and a small compile) with a local "reach"
+task stub so that compiles stay small; one test compiles the full Sawyer_Lift scene with the real
+Lift task and compares the grip-site trajectory with robosuite's (tests/reference/).
+"""
+
+import dataclasses
+import pathlib
+
+import jax
+import jax.numpy as jnp
+import mujoco
+import numpy as np
+import pytest
+from mujoco import mjx
+
+from manimorph_jax import controllers as ctl
+from manimorph_jax import env as env_lib
+from manimorph_jax import multi_env as menv
+from manimorph_jax.graph import F_CTX, F_OBS
+from manimorph_jax.layout import A_SLOT, N_MAX
+
+REF = pathlib.Path(__file__).resolve().parents[1] / "tests" / "reference"
+
+ARM_XML = """
+<mujoco model="toy">
+  <option timestep="0.002" integrator="Euler"/>
+  <default><geom contype="0" conaffinity="0" density="500"/><joint damping="0.5" armature="0.05"/></default>
+  <worldbody>
+    <body name="robot0_base" pos="0 0 0.5">
+      <site name="robot0_right_center"/>
+      <geom type="cylinder" size="0.06 0.03"/>
+      <body name="robot0_l1"><joint name="robot0_j1" axis="0 0 1"/>
+        <geom type="capsule" fromto="0 0 0 0 0 0.15" size="0.04"/>
+        <body name="robot0_l2" pos="0 0 0.15"><joint name="robot0_j2" axis="0 1 0"/>
+          <geom type="capsule" fromto="0 0 0 0 0 0.2" size="0.035"/>
+          <body name="robot0_l3" pos="0 0 0.2"><joint name="robot0_j3" axis="0 0 1"/>
+            <geom type="capsule" fromto="0 0 0 0 0 0.15" size="0.03"/>
+            <body name="robot0_l4" pos="0 0 0.15"><joint name="robot0_j4" axis="0 1 0"/>
+              <geom type="capsule" fromto="0 0 0 0 0 0.15" size="0.03"/>
+              <body name="robot0_l5" pos="0 0 0.15"><joint name="robot0_j5" axis="0 0 1"/>
+                <geom type="capsule" fromto="0 0 0 0 0 0.1" size="0.025"/>
+                <body name="robot0_l6" pos="0 0 0.1"><joint name="robot0_j6" axis="0 1 0"/>
+                  <geom type="capsule" fromto="0 0 0 0 0 0.08" size="0.025"/>
+                  <body name="robot0_l7" pos="0 0 0.08"><joint name="robot0_j7" axis="0 0 1"/>
+                    <geom type="box" size="0.02 0.02 0.02"/>
+                    <body name="robot0_right_hand" pos="0 0 0.04">
+                      <geom type="box" size="0.03 0.05 0.01"/>
+                      <site name="gripper0_right_grip_site" pos="0 0 0.08"/>
+                      <body name="gripper0_right_l_finger" pos="0 0.02 0.04">
+                        <joint name="gripper0_right_l" type="slide" axis="0 1 0"/>
+                        <geom type="box" size="0.005 0.005 0.03"/>
+                      </body>
+                      <body name="gripper0_right_r_finger" pos="0 -0.02 0.04">
+                        <joint name="gripper0_right_r" type="slide" axis="0 1 0"/>
+                        <geom type="box" size="0.005 0.005 0.03"/>
+                      </body>
+                    </body>
+                  </body>
+                </body>
+              </body>
+            </body>
+          </body>
+        </body>
+      </body>
+    </body>
+  </worldbody>
+  <actuator>
+    <motor name="robot0_m1" joint="robot0_j1" ctrlrange="-40 40"/>
+    <motor name="robot0_m2" joint="robot0_j2" ctrlrange="-40 40"/>
+    <motor name="robot0_m3" joint="robot0_j3" ctrlrange="-20 20"/>
+    <motor name="robot0_m4" joint="robot0_j4" ctrlrange="-20 20"/>
+    <motor name="robot0_m5" joint="robot0_j5" ctrlrange="-10 10"/>
+    <motor name="robot0_m6" joint="robot0_j6" ctrlrange="-10 10"/>
+    <motor name="robot0_m7" joint="robot0_j7" ctrlrange="-5 5"/>
+    <position name="gripper0_right_r" joint="gripper0_right_r" kp="200" ctrlrange="-0.02 0.01"/>
+    <position name="gripper0_right_l" joint="gripper0_right_l" kp="200" ctrlrange="-0.01 0.02"/>
+  </actuator>
+</mujoco>
+"""
+INIT = (0.0, 0.5, 0.0, 1.2, 0.0, 0.6, 0.0)
+
+
+@dataclasses.dataclass(frozen=True)
+class ToyScene:
+    mj_model: mujoco.MjModel
+    mjx_model: mjx.Model
+    arm_spec: ctl.ArmSpec
+
+
+def toy_scene():
+    m = mujoco.MjModel.from_xml_string(ARM_XML)
+    spec = ctl.ArmSpec.from_mj_model(m, "toy", gripper_type="RethinkGripper", init_qpos=INIT)
+    return ToyScene(m, mjx.put_model(m), spec)
+
+
+class ReachTask:
+    """Test-only stand-in for a manimorph_jax.tasks task: reach a fixed point.
+
+    terminate_at: episode terminates (done) when its step counter reaches this value.
+    """
+
+    horizon = 500
+
+    def __init__(self, scene, target=(0.3, 0.0, 1.0), terminate_at=10**9, task_id=0):
+        self.site = scene.arm_spec.eef_site
+        self.target = np.asarray(target, np.float32)
+        self.terminate_at = terminate_at
+        self.task_id = task_id
+
+    def reset(self, key, m, d):
+        return d, {"t": jnp.zeros((), jnp.int32), "goal": jnp.asarray(self.target)
+                   + 0.01 * jax.random.normal(key, (3,))}
+
+    def after_step(self, m, d, ts):
+        return {**ts, "t": ts["t"] + 1}
+
+    def reward_terms(self, m, d, ts):
+        dist = jnp.linalg.norm(d.site_xpos[self.site] - ts["goal"])
+        return {"dist": dist, "reach": 1.0 - jnp.tanh(10.0 * dist)}
+
+    def reward(self, terms):
+        return terms["reach"]
+
+    def success(self, m, d, ts):
+        return self.reward_terms(m, d, ts)["dist"] < 0.05
+
+    def terminated(self, m, d, ts):
+        return ts["t"] >= self.terminate_at
+
+    def object_features(self, m, d, ts):
+        return jnp.concatenate([ts["goal"] - d.site_xpos[self.site], ts["goal"]])
+
+    def object_context(self, scene):
+        return np.array([0.05, 1.0])
+
+
+N_SUB = 3
+B_OSC, B_JNT = 3, 3
+
+
+@pytest.fixture(scope="module")
+def toy():
+    """One MultiEnv of two toy groups, compiled once for every toy test:
+    group 0 OSC, 3 worlds, horizon 5, never terminates (truncation);
+    group 1 JNT, 3 worlds, horizon 6, task terminates at its 3rd step (termination)."""
+    scene = toy_scene()
+    envs = {
+        "osc": env_lib.Env(scene, ReachTask(scene, task_id=0),
+                           env_lib.EnvConfig(control="osc", n_substeps=N_SUB, horizon=5)),
+        "jnt": env_lib.Env(scene, ReachTask(scene, terminate_at=3, task_id=2),
+                           env_lib.EnvConfig(control="jnt", n_substeps=N_SUB, horizon=6)),
+    }
+    me = menv.MultiEnv([menv.Group(envs["osc"], B_OSC), menv.Group(envs["jnt"], B_JNT)])
+    traces = [0]
+
+    def f(s, a):
+        traces[0] += 1  # runs only while tracing
+        return me.step(s, a)
+
+    return scene, envs, me, jax.jit(f), jax.jit(me.reset), traces
+
+
+def _zeros(b=B_OSC + B_JNT):
+    return jnp.zeros((b, N_MAX, A_SLOT), jnp.float32)
+
+
+def test_reset_obs_layout(toy):
+    scene, envs, me, step, reset, _ = toy
+    s = reset(jax.random.PRNGKey(0))
+    assert me.batch == 6 and me.offsets == (0, 3, 6)
+    assert s.obs.tokens.shape == (6, N_MAX, F_OBS) and s.obs.context.shape == (6, N_MAX, F_CTX)
+    assert s.obs.node_mask[0].tolist() == [True] * 10 + [False] * 2
+    assert s.obs.task_id.tolist() == [0, 0, 0, 2, 2, 2]
+    assert s.obs.act_mask[:, :, 0].sum(1).tolist() == [1, 1, 1, 7, 7, 7]  # OSC hand vs JNT joints
+    assert np.all(np.asarray(s.obs.tokens)[:, 10:] == 0)
+    q = np.asarray(s.groups[0].data.qpos)[:, scene.arm_spec.arm_qpos]
+    assert np.all(np.abs(q - INIT) < 0.1) and np.std(q[:, 1]) > 0  # robosuite's init noise
+    assert np.all(np.isfinite(np.asarray(s.obs.tokens)))
+
+
+def test_truncation_vs_termination_and_auto_reset(toy):
+    _, envs, me, step, reset, traces = toy
+    s = reset(jax.random.PRNGKey(1))
+    log = []
+    for t in range(1, 8):
+        s = step(s, _zeros())
+        log.append((s.done.tolist(), s.truncation.tolist(), s.info["steps"].tolist()))
+        ended = np.asarray(s.done | s.truncation)
+        fin, now = np.asarray(s.info["final_obs"].tokens), np.asarray(s.obs.tokens)
+        for w in range(6):  # after an auto-reset obs is the new episode's, final_obs the old one's
+            assert np.allclose(fin[w], now[w]) != ended[w]
+        assert np.all(np.asarray(s.info["episode_return"])[ended] == 0)
+    osc = [(d[0], tr[0], n[0]) for d, tr, n in log]
+    jnt = [(d[3], tr[3], n[3]) for d, tr, n in log]
+    # OSC: horizon 5 -> truncation (not done) at step 5, counter restarts
+    assert osc[3] == (False, False, 4) and osc[4] == (False, True, 0) and osc[5] == (False, False, 1)
+    # JNT: the task terminates at step 3 -> done (not truncation), every 3 steps
+    assert jnt[1] == (False, False, 2) and jnt[2] == (True, False, 0) and jnt[5] == (True, False, 0)
+    assert not any(tr[3] for _, tr, _ in log)
+
+
+def test_nan_guard_resets_only_that_world(toy):
+    _, envs, me, step, reset, _ = toy
+    s = step(reset(jax.random.PRNGKey(3)), _zeros())
+    g0 = s.groups[0]
+    bad = s.replace(groups=(g0.replace(data=g0.data.replace(qvel=g0.data.qvel.at[1].set(jnp.nan))),
+                            s.groups[1]))
+    out = step(bad, _zeros())
+    for g in out.groups:
+        assert np.all(np.isfinite(np.asarray(g.data.qpos)))
+    assert np.all(np.isfinite(np.asarray(out.obs.tokens))) and np.all(np.isfinite(np.asarray(out.reward)))
+    assert out.metrics["env/nan_reset"].tolist() == [0.0, 1.0, 0.0, 0.0, 0.0, 0.0]
+    assert out.info["steps"].tolist()[:3] == [2, 0, 2] and out.done.tolist()[:3] == [False, True, False]
+    ref = step(s, _zeros())  # the other worlds are unaffected
+    np.testing.assert_allclose(out.groups[0].data.qpos[0], ref.groups[0].data.qpos[0])
+    np.testing.assert_allclose(out.groups[1].data.qpos, ref.groups[1].data.qpos)
+
+
+def test_action_slots_route_to_actuators(toy):
+    scene, envs, me, step, reset, _ = toy
+    s = reset(jax.random.PRNGKey(4))
+    g = envs["jnt"].graph
+    a = np.zeros((6, N_MAX, A_SLOT), np.float32)
+    a[0, g.hand_node, 2] = 1.0  # OSC world 0: +z
+    for k, node in enumerate(g.joint_nodes):
+        a[3, node, 0] = 0.1 * (k + 1)  # JNT world 3: joint k gets goal 0.05 (k + 1)
+    a[4, g.hand_node, 6] = 1.0  # JNT world 4: close the gripper
+    # worlds 2 (OSC) and 5 (JNT): garbage in every masked slot must change nothing
+    rng = np.random.default_rng(0)
+    a[2] = np.where(envs["osc"].act_mask, 0.0, rng.uniform(-1, 1, (N_MAX, A_SLOT)))
+    a[5] = np.where(envs["jnt"].act_mask, 0.0, rng.uniform(-1, 1, (N_MAX, A_SLOT)))
+    out = step(s, jnp.asarray(a))
+    zero = step(s, _zeros())
+    cj, cz = out.groups[1].info["ctrl"], zero.groups[1].info["ctrl"]
+    np.testing.assert_allclose(cj.goal_vel[0], 0.05 * np.arange(1, 8), atol=1e-6)
+    np.testing.assert_allclose(cj.goal_vel[1:], 0.0)
+    np.testing.assert_allclose(cj.grip[1], [0.2, -0.2])  # Rethink: dir (1, -1) x 0.2
+    np.testing.assert_allclose(np.asarray(cj.grip)[[0, 2]], 0.0)
+    lo, hi = scene.mj_model.actuator_ctrlrange[scene.arm_spec.grip_act].T
+    np.testing.assert_allclose(out.groups[1].data.ctrl[1, scene.arm_spec.grip_act],
+                               (hi + lo) / 2 + (hi - lo) / 2 * np.array([0.2, -0.2]), atol=1e-6)
+    co, czo = out.groups[0].info["ctrl"], zero.groups[0].info["ctrl"]
+    np.testing.assert_allclose(co.goal_pos[0] - czo.goal_pos[0], [0, 0, 0.05], atol=1e-5)
+    np.testing.assert_allclose(co.goal_pos[1:], czo.goal_pos[1:], atol=1e-6)
+    np.testing.assert_array_equal(out.groups[0].data.qpos[2], zero.groups[0].data.qpos[2])
+    np.testing.assert_array_equal(out.groups[1].data.qpos[2], zero.groups[1].data.qpos[2])
+
+
+def test_no_recompilation_and_metrics(toy):
+    _, envs, me, step, reset, traces = toy
+    s = step(reset(jax.random.PRNGKey(6)), _zeros())
+    n = traces[0]
+    for i in range(7):  # crosses auto-resets of both groups
+        s = step(s, jax.random.uniform(jax.random.PRNGKey(i), (6, N_MAX, A_SLOT), minval=-1, maxval=1))
+    assert traces[0] == n == 1
+    assert set(s.metrics) >= {"reward/dist", "reward/reach", "env/success", "env/nan_reset"}
+    assert all(v.shape == (6,) for v in s.metrics.values())
+    with pytest.raises(ValueError, match="action has shape"):
+        me.step(s, jnp.zeros((4, N_MAX, A_SLOT)))
+
+
+def test_bad_config_rejected():
+    with pytest.raises(ValueError, match="unknown control 'ik'; valid: osc, jnt"):
+        env_lib.EnvConfig(control="ik")
+    with pytest.raises(ValueError, match="unknown group set 'multi_xyz'; valid: multi_osc, multi_jnt"):
+        menv.groups_for("multi_xyz", 12)
+    gs = menv.groups_for("multi_osc", 8192)
+    assert len(gs) == 12 and sum(g.batch for g in gs) == 8192 and {g.control for g in gs} == {"osc"}
+
+
+# ------------------------------------------------------------------ full scene vs robosuite
+@pytest.mark.robosuite
+@pytest.mark.slow
+def test_reaching_trajectory_matches_robosuite():
+    """Same start state and 1 s of OSC reaching actions: grip-site path within 1 cm of robosuite's
+    (Sawyer_Lift with the real Lift task; one full-scene compile)."""
+    from manimorph_jax.scenes import load_scene
+    from manimorph_jax.tasks import make_task
+
+    z = dict(np.load(REF / "controllers_Sawyer.npz"))
+    scene = load_scene("Sawyer", "lift")
+    e = env_lib.Env(scene, make_task("lift", scene), env_lib.EnvConfig(control="osc"))
+    m = scene.mj_model
+    names = [str(n) for n in z["robot_joint_names"]]
+    jid = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n) for n in names]
+    qa = np.array([m.jnt_qposadr[j] for j in jid])
+    va = np.array([m.jnt_dofadr[j] for j in jid])
+    s = e.reset(jax.random.PRNGKey(0))
+    d = s.data.replace(qpos=s.data.qpos.at[qa].set(z["traj_osc_qpos0"]),
+                       qvel=s.data.qvel.at[va].set(z["traj_osc_qvel0"]))
+    d = mjx.forward(e.mjx_model, d)
+    cs = ctl.init_controller_state(e.arm, jnp.asarray(z["traj_osc_q0"], jnp.float32))
+    s = s.replace(data=d, info={**s.info, "ctrl": cs})
+    step = jax.jit(e.step)
+    scratch = mujoco.MjData(m)
+
+    def eef_now(s):  # grip site at the current qpos (C MuJoCo FK, as the reference)
+        scratch.qpos[:] = np.asarray(s.data.qpos, np.float64)
+        mujoco.mj_kinematics(m, scratch)
+        return scratch.site_xpos[e.arm.eef_site].copy()
+
+    eef = [eef_now(s)]
+    for a in z["traj_osc_actions"]:
+        s = step(s, e.native_to_padded(jnp.asarray(a, jnp.float32)))
+        assert not bool(s.truncation) and not bool(s.done)
+        eef.append(eef_now(s))
+    err = np.linalg.norm(np.array(eef) - z["traj_osc_eef"], axis=1)
+    travel = np.linalg.norm(z["traj_osc_eef"][-1] - z["traj_osc_eef"][0])
+    print(f"reaching: robosuite travel {travel * 100:.1f} cm, max deviation {err.max() * 1000:.2f} mm")
+    assert travel > 0.05, "the reference motion should actually move the hand"
+    assert err.max() < 0.01, f"max eef deviation {err.max() * 100:.2f} cm over 1 s"
