@@ -19,6 +19,7 @@ import json
 import pathlib
 from typing import Any
 
+import jax
 import mujoco
 import numpy as np
 from mujoco import mjx
@@ -323,11 +324,14 @@ def load_scene(robot: str, task: str, variant: str | None = None, *,
       SceneError: (a ValueError) unknown names, missing or corrupt manifest or scene file.
     """
     name = scene_name(robot, task, variant)
-    return _load(name, str(pathlib.Path(assets_dir or ASSETS_DIR).resolve()))
+    # mjx.put_model's float dtype follows the x64 mode in force, so the cache is keyed on it:
+    # a model loaded inside `jax.enable_x64(True)` must not be handed out to float32 code.
+    x64 = np.dtype(jax.dtypes.canonicalize_dtype(np.float64)) == np.float64
+    return _load(name, str(pathlib.Path(assets_dir or ASSETS_DIR).resolve()), x64)
 
 
 @functools.lru_cache(maxsize=32)
-def _load(name: str, assets_dir: str) -> Scene:
+def _load(name: str, assets_dir: str, x64: bool = False) -> Scene:
     scenes = _manifest(assets_dir)["scenes"]
     if name not in scenes:
         raise SceneError(f"scene {name!r} is not in {assets_dir}/manifest.json; valid: "
