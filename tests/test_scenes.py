@@ -332,8 +332,8 @@ def test_mjx_forward_matches_c_mujoco():
 
 @pytest.mark.slow
 @pytest.mark.skipif(os.environ.get("MANIMORPH_MJX_ROLLOUT") != "1",
-                    reason="MJX CPU step on these scenes takes ~10-20 s here (see docs/ASSETS.md); "
-                           "set MANIMORPH_MJX_ROLLOUT=1 (GPU or idle CPU)")
+                    reason="opt-in: a further full-scene MJX compile plus 1000 steps, kept out of the "
+                           "CPU suite's time budget; set MANIMORPH_MJX_ROLLOUT=1 to run it")
 def test_mjx_rollout_matches_c_mujoco():
     """2 s of MJX (batch 2) with the hold control track the C MuJoCo rollout."""
     import jax
