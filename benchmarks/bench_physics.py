@@ -139,6 +139,15 @@ def _markdown(rows: list[dict], meta: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _write(rows: list[dict], meta: dict, out: str) -> str:
+    path = pathlib.Path(out)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    md = _markdown(rows, meta)
+    path.with_suffix(".json").write_text(json.dumps({"meta": meta, "rows": rows}, indent=1) + "\n")
+    path.with_suffix(".md").write_text(md)
+    return md
+
+
 CPU_XLA_FLAG = "--xla_cpu_use_fusion_emitters=false"
 """XLA:CPU's fusion emitters (jaxlib 0.10.2) make MJX kinematics of deep chains exponentially
 slow (a 7-joint arm: 10-20 s per step instead of ms); this flag is CPU-only, so harmless on GPU."""
@@ -173,11 +182,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f"{name} B={b}: {r['steps_per_s']:.3g} steps/s, compile {r['compile_s']:.1f} s",
                   file=sys.stderr, flush=True)
         rows.append(row)
-    out = pathlib.Path(cfg.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    md = _markdown(rows, meta)
-    out.with_suffix(".json").write_text(json.dumps({"meta": meta, "rows": rows}, indent=1) + "\n")
-    out.with_suffix(".md").write_text(md)
+        md = _write(rows, meta, cfg.out)  # after every scene: a killed run keeps what it measured
     print(md)
     return 0
 

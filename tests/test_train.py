@@ -200,6 +200,7 @@ def test_checkpoint_round_trips_any_pytree_and_typed_keys(tmp_path):
         "raw": jax.random.PRNGKey(1),
         "x": np.arange(6, dtype=np.float32).reshape(2, 3),
         "n": np.int32(7),
+        "empty": np.zeros((4, 0), np.float32),  # like mjx.Data.act of a model without activations
     }
     mngr = checkpoint.manager(tmp_path / "ck", keep=2)
     for step in (1, 2, 3):
@@ -211,6 +212,7 @@ def test_checkpoint_round_trips_any_pytree_and_typed_keys(tmp_path):
     assert step == 3 and restored["typed"].dtype == state["typed"].dtype
     np.testing.assert_array_equal(jax.random.key_data(restored["typed"]), jax.random.key_data(state["typed"]))
     np.testing.assert_array_equal(restored["x"], state["x"])
+    assert restored["empty"].shape == (4, 0) and restored["empty"].dtype == np.float32
     # A template of another structure is refused in one line.
     with pytest.raises(checkpoint.CheckpointError) as e:
         checkpoint.restore(tmp_path / "ck", jax.eval_shape(lambda: {**state, "y": np.zeros(2)}))

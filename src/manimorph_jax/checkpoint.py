@@ -30,10 +30,13 @@ def _is_key(x) -> bool:
 
 
 def _flatten(state: Any) -> dict[str, Any]:
+    # Orbax cannot store zero-size arrays (mjx.Data.act of a model without activations):
+    # they carry no data and are rebuilt from the template's shape on restore.
     leaves = jax.tree_util.tree_flatten_with_path(state)[0]
     return {
         _name(i, path): jax.random.key_data(x) if _is_key(x) else x
         for i, (path, x) in enumerate(leaves)
+        if _is_key(x) or x.size > 0
     }
 
 
@@ -91,15 +94,20 @@ def restore(directory: str | Path, template: Any, step: int | None = None) -> tu
     if step is None:
         raise CheckpointError(f"no checkpoint in {directory}")
     abstract = _abstract_flat(template)
+    empty = {k: v for k, v in abstract.items() if v.size == 0}
+    stored = {k: v for k, v in abstract.items() if k not in empty}
     try:
-        flat = mngr.restore(step, args=ocp.args.StandardRestore(abstract))
+        flat = mngr.restore(step, args=ocp.args.StandardRestore(stored))
     except Exception as e:  # noqa: BLE001  Orbax raises many types; report one line.
         first = (str(e).strip().splitlines() or [""])[0][:200]
         raise CheckpointError(
             f"cannot restore checkpoint {directory}/{step}: {type(e).__name__}: {first}"
         ) from None
-    if set(flat) != set(abstract):
+    if set(flat) != set(stored):
         raise CheckpointError(f"checkpoint {directory}/{step} does not match this experiment's state")
+    flat = dict(flat)
+    for k, spec in empty.items():
+        flat[k] = jax.numpy.zeros(spec.shape, spec.dtype, device=spec.sharding)
     leaves, treedef = jax.tree_util.tree_flatten(template)
     restored = []
     for (name, spec), x in zip(abstract.items(), leaves):
