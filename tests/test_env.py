@@ -105,11 +105,18 @@ class ReachTask:
 
     horizon = 500
 
-    def __init__(self, scene, target=(0.3, 0.0, 1.0), terminate_at=10**9, task_id=0):
+    def __init__(self, scene, target=(0.3, 0.0, 1.0), terminate_at=10**9, task_id=0,
+                 mass_scale=None):
         self.site = scene.arm_spec.eef_site
         self.target = np.asarray(target, np.float32)
         self.terminate_at = terminate_at
         self.task_id = task_id
+        self.mass_scale = mass_scale  # (lo, hi): every reset scales the link masses (per world)
+        self.model_fields = ("body_mass",) if mass_scale else ()
+
+    def randomize_model(self, key, m):
+        s = jax.random.uniform(key, (), minval=self.mass_scale[0], maxval=self.mass_scale[1])
+        return m.replace(body_mass=m.body_mass * s)
 
     def reset(self, key, m, d):
         return d, {"t": jnp.zeros((), jnp.int32), "goal": jnp.asarray(self.target)
@@ -146,12 +153,13 @@ B_OSC, B_JNT = 3, 3
 def toy():
     """One MultiEnv of two toy groups, compiled once for every toy test:
     group 0 OSC, 3 worlds, horizon 5, never terminates (truncation);
-    group 1 JNT, 3 worlds, horizon 6, task terminates at its 3rd step (termination)."""
+    group 1 JNT, 3 worlds, horizon 6, task terminates at its 3rd step (termination), link masses
+    re-sampled per world at every reset (a per-world model)."""
     scene = toy_scene()
     envs = {
         "osc": env_lib.Env(scene, ReachTask(scene, task_id=0),
                            env_lib.EnvConfig(control="osc", n_substeps=N_SUB, horizon=5)),
-        "jnt": env_lib.Env(scene, ReachTask(scene, terminate_at=3, task_id=2),
+        "jnt": env_lib.Env(scene, ReachTask(scene, terminate_at=3, task_id=2, mass_scale=(0.5, 2.0)),
                            env_lib.EnvConfig(control="jnt", n_substeps=N_SUB, horizon=6)),
     }
     me = menv.MultiEnv([menv.Group(envs["osc"], B_OSC), menv.Group(envs["jnt"], B_JNT)])
@@ -263,6 +271,38 @@ def test_no_recompilation_and_metrics(toy):
         me.step(s, jnp.zeros((4, N_MAX, A_SLOT)))
 
 
+def test_per_world_model_drives_dynamics_and_is_resampled_on_reset(toy):
+    scene, envs, me, step, reset, traces = toy
+    s = reset(jax.random.PRNGKey(3))
+    assert s.groups[0].info["model"] == {}
+    mass = np.asarray(s.groups[1].info["model"]["body_mass"])  # [3 worlds, nbody]
+    assert mass.shape == (B_JNT, scene.mj_model.nbody)
+    assert np.ptp(mass[:, 1]) > 1e-3, "each world draws its own masses"
+    # Two worlds in the same state but with different masses move differently under the same
+    # action; with the same masses they move identically.
+    def copy_world0(g, with_model):
+        info = dict(g.info)
+        tree = {"data": g.data, "ctrl": g.info["ctrl"], "tstate": g.info["tstate"]}
+        if with_model:
+            tree["model"] = g.info["model"]
+        tree = jax.tree_util.tree_map(lambda x: x.at[1].set(x[0]), tree)
+        info.update(ctrl=tree["ctrl"], tstate=tree["tstate"], model=tree.get("model", g.info["model"]))
+        return g.replace(data=tree["data"], info=info)
+
+    action = jnp.zeros((me.batch, N_MAX, A_SLOT)).at[:, :, 0].set(0.8)
+    for with_model, same in ((False, False), (True, True)):
+        g1 = copy_world0(s.groups[1], with_model)
+        s1 = step(s.replace(groups=(s.groups[0], g1)), action)
+        q = np.asarray(s1.groups[1].data.qpos)
+        assert np.allclose(q[0], q[1], atol=1e-7) == same, (with_model, np.abs(q[0] - q[1]).max())
+    # The fields persist while the episode runs and are re-drawn when it ends (step 3 terminates).
+    s1 = step(s, action)
+    np.testing.assert_array_equal(np.asarray(s1.groups[1].info["model"]["body_mass"]), mass)
+    s3 = step(step(s1, action), action)
+    assert bool(np.all(np.asarray(s3.groups[1].done)))
+    assert not np.allclose(np.asarray(s3.groups[1].info["model"]["body_mass"]), mass)
+
+
 def test_bad_config_rejected():
     with pytest.raises(ValueError, match="unknown control 'ik'; valid: osc, jnt"):
         env_lib.EnvConfig(control="ik")
@@ -311,5 +351,50 @@ def test_reaching_trajectory_matches_robosuite():
     err = np.linalg.norm(np.array(eef) - z["traj_osc_eef"], axis=1)
     travel = np.linalg.norm(z["traj_osc_eef"][-1] - z["traj_osc_eef"][0])
     print(f"reaching: robosuite travel {travel * 100:.1f} cm, max deviation {err.max() * 1000:.2f} mm")
+    assert travel > 0.05, "the reference motion should actually move the hand"
+    assert err.max() < 0.01, f"max eef deviation {err.max() * 100:.2f} cm over 1 s"
+
+
+@pytest.mark.robosuite
+@pytest.mark.slow
+def test_joint_velocity_trajectory_matches_robosuite():
+    """JOINT_VELOCITY: the same start state and 1 s of robosuite's joint-velocity actions move the
+    grip site along robosuite's path within 1 cm (controller + physics only, one scan compile)."""
+    from manimorph_jax.scenes import load_scene
+    from manimorph_jax.tasks import make_task
+
+    z = dict(np.load(REF / "controllers_Sawyer.npz"))
+    scene = load_scene("Sawyer", "lift")
+    e = env_lib.Env(scene, make_task("lift", scene), env_lib.EnvConfig(control="jnt"))
+    m = scene.mj_model
+    names = [str(n) for n in z["robot_joint_names"]]
+    jid = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n) for n in names]
+    qa = np.array([m.jnt_qposadr[j] for j in jid])
+    va = np.array([m.jnt_dofadr[j] for j in jid])
+    d = mjx.make_data(e.mjx_model)
+    qpos = jnp.asarray(e._init_qpos, d.qpos.dtype).at[qa].set(z["traj_jnt_qpos0"])
+    d = mjx.forward(e.mjx_model, d.replace(qpos=qpos, qvel=d.qvel.at[va].set(z["traj_jnt_qvel0"])))
+    cs = ctl.init_controller_state(e.arm, jnp.asarray(z["traj_jnt_q0"], jnp.float32))
+    actions = jnp.stack([e.native_to_padded(jnp.asarray(a, jnp.float32)) for a in z["traj_jnt_actions"]])
+
+    @jax.jit
+    def run(d, cs, actions):
+        def body(carry, a):
+            d, cs = carry
+            arm_a, grip_a = e.split_action(a)
+            d, cs = ctl.control_step("jnt", e.mjx_model, e.arm, d, cs, arm_a, grip_a, e.cfg.n_substeps)
+            return (d, cs), d.qpos
+        return jax.lax.scan(body, (d, cs), actions)[1]
+
+    qpos_path = np.concatenate([np.asarray(d.qpos)[None], np.asarray(run(d, cs, actions))])
+    scratch = mujoco.MjData(m)
+    eef = []
+    for q in qpos_path:  # grip site from C MuJoCo FK, as the reference was recorded
+        scratch.qpos[:] = q
+        mujoco.mj_kinematics(m, scratch)
+        eef.append(scratch.site_xpos[e.arm.eef_site].copy())
+    err = np.linalg.norm(np.array(eef) - z["traj_jnt_eef"], axis=1)
+    travel = np.linalg.norm(z["traj_jnt_eef"][-1] - z["traj_jnt_eef"][0])
+    print(f"joint-velocity: robosuite travel {travel * 100:.1f} cm, max deviation {err.max() * 1000:.2f} mm")
     assert travel > 0.05, "the reference motion should actually move the hand"
     assert err.max() < 0.01, f"max eef deviation {err.max() * 100:.2f} cm over 1 s"

@@ -148,6 +148,18 @@ def test_smoke_learns_and_writes_outputs(smoke_run):
     n = cfg.ppo.num_iterations
     assert steps == [n - cfg.run.checkpoint_every * i for i in reversed(range(cfg.run.keep_checkpoints))]
     assert int(state.iteration) == n
+    # The policy-only file holds the final params and normaliser.
+    params, norm, it = checkpoint.load_policy(run_dir, jax.device_get(state.normalizer))
+    assert it == n
+    for a, b in zip(jax.tree.leaves(params), jax.tree.leaves(jax.device_get(state.params))):
+        np.testing.assert_array_equal(a, b)
+    np.testing.assert_array_equal(norm.mean, np.asarray(state.normalizer.mean))
+    (run_dir / "bad").write_bytes(b"not msgpack")
+    with pytest.raises(checkpoint.CheckpointError) as e:
+        checkpoint.load_policy(run_dir / "bad", state.normalizer)
+    assert _one_line(str(e.value))
+    with pytest.raises(checkpoint.CheckpointError, match="no policy file"):
+        checkpoint.load_policy(run_dir / "nothing", state.normalizer)
 
 
 def test_resume_is_bit_identical(tmp_path, smoke_run):

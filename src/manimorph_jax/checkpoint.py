@@ -122,3 +122,57 @@ def restore(directory: str | Path, template: Any, step: int | None = None) -> tu
             value = jax.random.wrap_key_data(value, impl=getattr(x.dtype, "_impl", None))
         restored.append(value)
     return jax.tree_util.tree_unflatten(treedef, restored), step
+
+
+POLICY_FILE = "policy.msgpack"
+"""The run directory's policy-only file: parameters and observation normaliser (small, portable)."""
+
+
+def save_policy(path: str | Path, state: Any) -> None:
+    """Writes the policy part of a TrainState (params, normaliser, iteration) as one msgpack file.
+
+    The full checkpoint also holds every world's simulator state (tens of MB at thousands of
+    worlds); evaluation, export and sim-to-sim transfer need only this file and config.json.
+    Written to a temporary name first, so a reader never sees a partial file.
+    """
+    from flax import serialization
+
+    tree = {
+        "params": state.params,
+        "normalizer": serialization.to_state_dict(state.normalizer),
+        "iteration": state.iteration,
+    }
+    data = serialization.msgpack_serialize(jax.tree.map(lambda x: jax.device_get(x), tree))
+    path = Path(path)
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_bytes(data)
+    tmp.replace(path)
+
+
+def load_policy(path: str | Path, normalizer_template: Any) -> tuple[Any, Any, int]:
+    """Reads a file written by `save_policy`.
+
+    Args:
+      path: the policy file (or a run directory holding POLICY_FILE).
+      normalizer_template: a normaliser of the same experiment (ppo.init_normalizer(f_obs)).
+
+    Returns:
+      (params, normalizer, iteration).
+
+    Raises:
+      CheckpointError: missing or unreadable file (one line).
+    """
+    from flax import serialization
+
+    path = Path(path)
+    if path.is_dir():
+        path = path / POLICY_FILE
+    if not path.is_file():
+        raise CheckpointError(f"no policy file {path} (written by training at every checkpoint)")
+    try:
+        tree = serialization.msgpack_restore(path.read_bytes())
+        normalizer = serialization.from_state_dict(normalizer_template, tree["normalizer"])
+        return tree["params"], normalizer, int(tree["iteration"])
+    except Exception as e:  # noqa: BLE001  msgpack/flax raise many types; report one line.
+        first = (str(e).strip().splitlines() or [""])[0][:200]
+        raise CheckpointError(f"cannot read policy file {path}: {type(e).__name__}: {first}") from None

@@ -38,12 +38,17 @@ class EnvConfig:
       n_substeps: physics substeps per control step (robosuite: 25 x 2 ms = 20 Hz).
       horizon: control steps per episode; None takes the task's (500).
       init_noise: std of robosuite's gaussian arm-pose noise at reset (rad).
+      randomize_model: re-sample the task's model fields at every reset, as robosuite does
+        (Lift: cube half-sizes U[0.020, 0.022] with mass/inertia; Door: door placement). Each
+        world then carries its own copy of those fields (State.info["model"]); tasks and
+        objects without such a sampler (Wipe, Lift's ball and cylinder) ignore it.
     """
 
     control: str = "osc"
     n_substeps: int = 25
     horizon: int | None = None
     init_noise: float = ctl.INIT_NOISE
+    randomize_model: bool = True
 
     def __post_init__(self):
         if self.control not in ctl.CONTROLS:
@@ -67,7 +72,8 @@ class State:
       metrics: "reward/<term>" raw task terms, "env/success", "env/nan_reset".
       info: "steps" [] int32 steps in the current episode, "key" PRNG key for the next reset,
         "tstate" task state, "ctrl" controllers.ControllerState, "final_obs" Obs before an
-        auto-reset (equals obs otherwise), "episode_return" [] running return.
+        auto-reset (equals obs otherwise), "episode_return" [] running return, "model" the
+        world's own mjx.Model fields (name -> array; empty without model randomisation).
     """
 
     data: mjx.Data
@@ -112,6 +118,8 @@ class Env:
             init_qpos[self.arm.grip_qpos] = self.arm.grip_init_qpos
         self._init_qpos = init_qpos
         self.mjx_model = scene.mjx_model
+        self.model_fields: tuple[str, ...] = (
+            tuple(getattr(task, "model_fields", ())) if cfg.randomize_model else ())
         obj_ctx = task.object_context(scene)
         self.graph = graph_lib.build_graph(m, self.arm, obj_ctx)
         self.act_mask = self.graph.act_mask(cfg.control)
@@ -145,13 +153,31 @@ class Env:
         return out
 
     # ------------------------------------------------------------------ obs
-    def observe(self, d: mjx.Data, cs: ctl.ControllerState, tstate: Any) -> Obs:
-        """Obs of one world from its data, controller memory and task state."""
-        feats = self.task.object_features(self.mjx_model, d, tstate)
-        tokens = graph_lib.node_tokens(self.graph, self.arm, self.mjx_model, d, cs, feats)
+    def model(self, fields: dict[str, jax.Array]):
+        """The world's mjx.Model: the scene's with its randomised fields (State.info["model"])."""
+        return self.mjx_model.replace(**fields) if fields else self.mjx_model
+
+    def sample_model(self, key: jax.Array) -> dict[str, jax.Array]:
+        """The task's model sampler for one world: field name -> array ({} when not randomised)."""
+        if not self.model_fields:
+            return {}
+        m = self.task.randomize_model(key, self.mjx_model)
+        return {f: getattr(m, f) for f in self.model_fields}
+
+    def observe(self, d: mjx.Data, cs: ctl.ControllerState, tstate: Any, m=None) -> Obs:
+        """Obs of one world from its data, controller memory, task state and model."""
+        m = self.mjx_model if m is None else m
+        feats = self.task.object_features(m, d, tstate)
+        tokens = graph_lib.node_tokens(self.graph, self.arm, m, d, cs, feats)
+        context = jnp.asarray(self.graph.context)
+        if self.model_fields and getattr(self.task, "model_changes_context", False):
+            # e.g. the cube's sampled size and mass: the object node's context is per world.
+            oc = jnp.asarray(self.task.object_context(self.scene, m), jnp.float32)
+            start = graph_lib.CTX_OBJ_COLS.start
+            context = context.at[self.graph.object_node, start:start + oc.shape[0]].set(oc)
         return Obs(
             tokens=tokens.astype(jnp.float32),
-            context=jnp.asarray(self.graph.context),
+            context=context,
             node_mask=jnp.asarray(self.graph.node_mask),
             act_mask=jnp.asarray(self.act_mask),
             task_id=jnp.asarray(self.task_id, jnp.int32),
@@ -167,8 +193,9 @@ class Env:
     # ------------------------------------------------------------------ reset / step
     def reset(self, key: jax.Array) -> State:
         """A fresh episode: robosuite's noisy arm init pose, gripper init, task placement."""
-        k_noise, k_task, k_next = jax.random.split(key, 3)
-        m = self.mjx_model
+        k_noise, k_task, k_next, k_model = jax.random.split(key, 4)
+        fields = self.sample_model(k_model)
+        m = self.model(fields)
         d = self._data0
         dtype = d.qpos.dtype
         q_arm = jnp.asarray(self.arm.init_qpos, dtype) + self.cfg.init_noise * jax.random.normal(
@@ -179,7 +206,7 @@ class Env:
         d, tstate = self.task.reset(k_task, m, d)
         d = mjx.forward(m, d)
         cs = ctl.init_controller_state(self.arm, q_arm)
-        obs = self.observe(d, cs, tstate)
+        obs = self.observe(d, cs, tstate, m)
         terms = self.task.reward_terms(m, d, tstate)
         zero_terms = {k: jnp.zeros_like(jnp.asarray(v, jnp.float32)) for k, v in terms.items()}
         return State(
@@ -196,6 +223,7 @@ class Env:
                 "ctrl": cs,
                 "final_obs": obs,
                 "episode_return": jnp.zeros((), jnp.float32),
+                "model": fields,
             },
         )
 
@@ -208,7 +236,7 @@ class Env:
         Returns:
           The next State (after an auto-reset where done | truncation).
         """
-        m = self.mjx_model
+        m = self.model(state.info["model"])
         arm_a, grip_a = self.split_action(jnp.asarray(action, state.data.qpos.dtype))
         d, cs = ctl.control_step(self.cfg.control, m, self.arm, state.data, state.info["ctrl"],
                                  arm_a, grip_a, self.cfg.n_substeps)
@@ -226,7 +254,7 @@ class Env:
         success = jnp.where(nan, False, success)
         terminated = terminated | nan
         truncation = (steps >= self.horizon) & ~terminated
-        obs = self.observe(d, cs, tstate)
+        obs = self.observe(d, cs, tstate, m)
         obs = obs.replace(tokens=jnp.where(nan, 0.0, obs.tokens))
         episode_return = state.info["episode_return"] + reward
 
@@ -244,6 +272,7 @@ class Env:
             "ctrl": pick(fresh.info["ctrl"], cs),
             "final_obs": obs,
             "episode_return": jnp.where(reset, 0.0, episode_return),
+            "model": pick(fresh.info["model"], state.info["model"]),
         }
         return State(
             data=pick(fresh.data, d),

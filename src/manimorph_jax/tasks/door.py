@@ -55,6 +55,10 @@ class Door:
     def horizon(self) -> int:
         return self.cfg.horizon
 
+    model_fields = ("body_pos", "body_quat")
+    """mjx.Model fields `randomize_model` changes (the door root's pose)."""
+    model_changes_context = False
+
     def reset(self, key: jax.Array, mjx_model, data) -> tuple[Any, TaskState]:
         """Closes and latches the door (hinge and handle qpos/qvel = 0, robosuite's initial state).
 

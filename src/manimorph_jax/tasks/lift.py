@@ -54,6 +54,14 @@ class Lift:
     def horizon(self) -> int:
         return self.cfg.horizon
 
+    @property
+    def model_fields(self) -> tuple[str, ...]:
+        """mjx.Model fields `randomize_model` changes (only the cube's size is sampled)."""
+        return ("geom_size", "geom_rbound", "body_mass", "body_inertia") if self.idx.obj_kind == "box" else ()
+
+    model_changes_context = True
+    """The sampled size and mass are part of the object node's context."""
+
     # ---------------------------------------------------------------- reset
     def reset(self, key: jax.Array, mjx_model, data) -> tuple[Any, TaskState]:
         """Places the object like robosuite's UniformRandomSampler (rotation=None: yaw U[0, 2pi)).
