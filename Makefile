@@ -1,5 +1,5 @@
 # manimorph_jax: every target bootstraps the environment it needs.
-#   make train [EXP=smoke] [ARGS="--ppo.num-envs 64"] [RESUME=runs/<exp>/<run>]
+#   make train [EXP=smoke] [ARGS="--ppo.num-envs 64"] [RESUME=runs/<exp>/<run>] [DEVICES=all|N]
 #   make test
 SHELL := /bin/bash
 PYTHON ?= python3
@@ -11,20 +11,22 @@ RS_PY := $(RS_VENV)/bin/python
 EXP ?= smoke
 ARGS ?=
 RESUME ?=
+# DEVICES=all (every visible GPU, the default) or a count: the worlds are sharded over them.
+DEVICES ?=
 ROBOTS ?=
 TASKS ?=
 # A persistent XLA cache outside the repo makes repeated runs on one machine cheap.
 export JAX_COMPILATION_CACHE_DIR ?= $(HOME)/.cache/manimorph_jax/jax
 export MANIMORPH_ROBOSUITE_PYTHON := $(abspath $(RS_PY))
 export PYTHONUNBUFFERED := 1
-# MJX on CPU: XLA's fusion emitters make deep kinematic chains take seconds per step
-# (measured: a 7-joint arm's mjx.step 10-20 s with them, about 3 ms without). CPU-only flag.
-export XLA_FLAGS ?= --xla_cpu_use_fusion_emitters=false
+# MJX on CPU with jaxlib 0.10 needs XLA_FLAGS=--xla_cpu_use_fusion_emitters=false (a 7-joint
+# arm's mjx.step: 10-20 s without it, about 3 ms with); newer jaxlib rejects the flag. The entry
+# points add it themselves where it exists (manimorph_jax/xla_env.py).
 
 .PHONY: help venv venv-robosuite test train assets bench-physics bench-env bench-nets bench-train clean
 
 help:
-	@echo "make train EXP=<name> [ARGS=...] [RESUME=<run dir>]  train (default EXP=smoke, CPU-sized)"
+	@echo "make train EXP=<name> [ARGS=...] [RESUME=<run dir>] [DEVICES=all|N]  train (default EXP=smoke, CPU-sized)"
 	@echo "make test                                            run the test suite (CPU)"
 	@echo "make assets [ROBOTS=...] [TASKS=...]                 re-export robosuite scenes into assets/"
 	@echo "make bench-physics | bench-env | bench-nets | bench-train   GPU benchmarks (BENCHMARKS.md)"
@@ -53,7 +55,8 @@ test: $(VENV)/.stamp $(RS_VENV)/.stamp
 	exit $$rc
 
 train: $(VENV)/.stamp
-	$(PY) -m manimorph_jax.train $(if $(RESUME),--resume $(RESUME),--exp $(EXP)) $(ARGS)
+	$(PY) -m manimorph_jax.train $(if $(RESUME),--resume $(RESUME),--exp $(EXP)) \
+	  $(if $(DEVICES),--run.num-devices $(if $(filter all,$(DEVICES)),0,$(DEVICES))) $(ARGS)
 
 assets: $(RS_VENV)/.stamp
 	$(RS_PY) tools/export_assets.py $(if $(ROBOTS),--robots $(ROBOTS)) $(if $(TASKS),--tasks $(TASKS)) --out assets

@@ -23,6 +23,8 @@ import platform
 import time
 
 import jax
+
+from manimorph_jax import xla_env
 import jax.numpy as jnp
 from mujoco import mjx
 
@@ -100,6 +102,7 @@ def bench_physics(me: menv.MultiEnv, state: menv.MultiState, steps: int, substep
 
 
 def main(argv=None) -> int:
+    xla_env.configure()  # before jax starts its backends
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--batch", type=int, default=8192, help="total worlds over all groups")
     p.add_argument("--steps", type=int, default=50, help="control steps per timed rollout")
@@ -108,11 +111,14 @@ def main(argv=None) -> int:
                    help="group set (multi_osc, multi_jnt, or <control>:<Robot>_<task>,...); "
                         "default multi_<control>")
     p.add_argument("--substeps", type=int, default=25)
+    p.add_argument("--iterations", type=int, default=None, help="solver iteration cap (scene: 50)")
+    p.add_argument("--ls-iterations", type=int, default=None, help="line-search cap (scene: 50)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", default=str(RESULTS / "bench_env"), help="output path without suffix")
     args = p.parse_args(argv)
     groups = args.groups or f"multi_{args.control}"
-    cfg = env_lib.EnvConfig(control=args.control, n_substeps=args.substeps)
+    cfg = env_lib.EnvConfig(control=args.control, n_substeps=args.substeps,
+                            solver_iterations=args.iterations, ls_iterations=args.ls_iterations)
     t = time.perf_counter()
     me = menv.make_multi_env(groups, args.batch, cfg)
     t_build = time.perf_counter() - t

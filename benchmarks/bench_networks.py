@@ -23,6 +23,8 @@ import time
 from typing import Any
 
 import jax
+
+from manimorph_jax import xla_env
 import jax.numpy as jnp
 import numpy as np
 
@@ -231,6 +233,7 @@ def to_markdown(result: dict[str, Any]) -> str:
 
 
 def main(argv: list[str] | None = None) -> dict[str, Any]:
+    xla_env.configure()  # before jax starts its backends
     """Runs the benchmark; returns the result dict (also written to --out)."""
     args = parse_args(argv)
     results = []

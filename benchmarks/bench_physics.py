@@ -36,6 +36,8 @@ class BenchConfig:
     c_steps: int = 2000
     out: str = "benchmarks/results/physics"
     seed: int = 0
+    iterations: int | None = None
+    ls_iterations: int | None = None
 
 
 def _parse(argv) -> BenchConfig:
@@ -47,9 +49,12 @@ def _parse(argv) -> BenchConfig:
     p.add_argument("--out", default="benchmarks/results/physics",
                    help="output path prefix (.json and .md are added)")
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--iterations", type=int, default=None, help="MJX solver iteration cap (scene: 50)")
+    p.add_argument("--ls-iterations", type=int, default=None, help="MJX line-search cap (scene: 50)")
     a = p.parse_args(argv)
     return BenchConfig(scenes=tuple(a.scenes), batches=tuple(a.batches), steps=a.steps,
-                       c_steps=a.c_steps, out=a.out, seed=a.seed)
+                       c_steps=a.c_steps, out=a.out, seed=a.seed, iterations=a.iterations,
+                       ls_iterations=a.ls_iterations)
 
 
 def _scene(name: str):
@@ -79,14 +84,18 @@ def bench_c(scene, steps: int) -> float:
     return steps / (time.perf_counter() - t0)
 
 
-def bench_mjx(scene, batch: int, steps: int, seed: int) -> dict[str, float]:
+def bench_mjx(scene, batch: int, steps: int, seed: int, iterations: int | None = None,
+              ls_iterations: int | None = None) -> dict[str, float]:
     """Compile time and steps/s of `steps` batched mjx.step calls in one jitted scan."""
     import jax
     import jax.numpy as jnp
     import mujoco
     from mujoco import mjx
 
-    m, sp, mx = scene.mj_model, scene.spec, scene.mjx_model
+    from manimorph_jax.env import with_solver_caps
+
+    m, sp = scene.mj_model, scene.spec
+    mx = with_solver_caps(scene.mjx_model, iterations, ls_iterations)
     d = mujoco.MjData(m)
     mujoco.mj_resetDataKeyframe(m, d, 0)
     mujoco.mj_forward(m, d)
@@ -148,16 +157,11 @@ def _write(rows: list[dict], meta: dict, out: str) -> str:
     return md
 
 
-CPU_XLA_FLAG = "--xla_cpu_use_fusion_emitters=false"
-"""XLA:CPU's fusion emitters (jaxlib 0.10.2) make MJX kinematics of deep chains exponentially
-slow (a 7-joint arm: 10-20 s per step instead of ms); this flag is CPU-only, so harmless on GPU."""
-
-
 def main(argv: list[str] | None = None) -> int:
     cfg = _parse(argv)
-    flags = os.environ.get("XLA_FLAGS", "")
-    if "xla_cpu_use_fusion_emitters" not in flags:  # before jax starts its backends
-        os.environ["XLA_FLAGS"] = (flags + " " + CPU_XLA_FLAG).strip()
+    from manimorph_jax import xla_env
+
+    xla_env.configure()  # before jax starts its backends
     import jax
     from mujoco.mjx._src import collision_driver
 
@@ -169,7 +173,8 @@ def main(argv: list[str] | None = None) -> int:
             "host": platform.node(), "cpu_count": os.cpu_count(),
             "when": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
             "jax": jax.__version__, "batches": list(cfg.batches), "steps": cfg.steps,
-            "c_steps": cfg.c_steps, "command": " ".join([sys.executable] + sys.argv)}
+            "c_steps": cfg.c_steps, "iterations": cfg.iterations,
+            "ls_iterations": cfg.ls_iterations, "command": " ".join([sys.executable] + sys.argv)}
     rows = []
     for name in names:
         scene = _scene(name)
@@ -177,7 +182,7 @@ def main(argv: list[str] | None = None) -> int:
                "pairs": len(list(collision_driver.geom_pairs(scene.mj_model))),
                "c_steps_per_s": bench_c(scene, cfg.c_steps), "mjx": {}}
         for b in cfg.batches:
-            r = bench_mjx(scene, b, cfg.steps, cfg.seed)
+            r = bench_mjx(scene, b, cfg.steps, cfg.seed, cfg.iterations, cfg.ls_iterations)
             row["mjx"][str(b)] = r
             print(f"{name} B={b}: {r['steps_per_s']:.3g} steps/s, compile {r['compile_s']:.1f} s",
                   file=sys.stderr, flush=True)

@@ -19,6 +19,8 @@ import time
 from pathlib import Path
 
 import jax
+
+from manimorph_jax import xla_env
 import jax.numpy as jnp
 
 from manimorph_jax import config, train
@@ -74,6 +76,7 @@ def bench(cfg: config.ExperimentConfig, iterations: int) -> dict:
 
 
 def main(argv=None) -> int:
+    xla_env.configure()  # before jax starts its backends
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--exp", default="multi_osc")
     p.add_argument("--num-envs", default="1024,4096", help="comma-separated world counts")

@@ -2,9 +2,11 @@
 
 import os
 
-# Before jax starts its CPU backend: without this, MJX steps of deep kinematic chains take
-# seconds on CPU (see the Makefile). The Makefile sets it too; this covers a bare `pytest`.
-os.environ.setdefault("XLA_FLAGS", "--xla_cpu_use_fusion_emitters=false")
+# Before jax starts its CPU backend: without the fusion flag (jaxlib 0.10), MJX steps of deep
+# kinematic chains take seconds on CPU (manimorph_jax/xla_env.py).
+from manimorph_jax import xla_env  # noqa: E402  (imports no jax)
+
+xla_env.configure()
 
 import jax  # noqa: E402
 

@@ -71,12 +71,16 @@ class EnvConfig:
       episode_length: steps per episode before truncation (robosuite horizon 500 at 20 Hz).
       reward: "task" (the task's shaped reward) or "reach" (only the reaching term, a
         CPU-friendly shape for smoke runs on the MJX env).
+      solver_iterations, ls_iterations: constraint-solver iteration caps (None: the scenes'
+        exported 50 / 50); see manimorph_jax.env.EnvConfig.
     """
 
     kind: str = "mjx"
     groups: tuple[GroupConfig, ...] = ()
     episode_length: int = 500
     reward: str = "task"
+    solver_iterations: int | None = None
+    ls_iterations: int | None = None
 
     def __post_init__(self):
         if self.kind not in ENV_KINDS:
@@ -87,6 +91,10 @@ class EnvConfig:
             raise ConfigError(f"env.episode_length must be positive, got {self.episode_length}")
         if self.reward not in ("task", "reach"):
             raise ConfigError(f"unknown env.reward {self.reward!r}; valid choices: task, reach")
+        for name in ("solver_iterations", "ls_iterations"):
+            v = getattr(self, name)
+            if v is not None and v < 1:
+                raise ConfigError(f"env.{name} must be >= 1 (or unset for the scene's), got {v}")
 
 
 @dataclasses.dataclass(frozen=True, kw_only=True)

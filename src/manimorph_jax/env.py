@@ -42,6 +42,9 @@ class EnvConfig:
         (Lift: cube half-sizes U[0.020, 0.022] with mass/inertia; Door: door placement). Each
         world then carries its own copy of those fields (State.info["model"]); tasks and
         objects without such a sampler (Wipe, Lift's ball and cylinder) ignore it.
+      solver_iterations, ls_iterations: override the scene's constraint-solver iteration caps
+        (exported: 50 and 50). Vmapped worlds run the solver's loops until the slowest world of
+        the batch stops, so the caps bound the batched step's cost (see BENCHMARKS.md).
     """
 
     control: str = "osc"
@@ -49,6 +52,8 @@ class EnvConfig:
     horizon: int | None = None
     init_noise: float = ctl.INIT_NOISE
     randomize_model: bool = True
+    solver_iterations: int | None = None
+    ls_iterations: int | None = None
 
     def __post_init__(self):
         if self.control not in ctl.CONTROLS:
@@ -57,6 +62,10 @@ class EnvConfig:
             raise ValueError(f"n_substeps must be >= 1, got {self.n_substeps}")
         if self.horizon is not None and self.horizon < 1:
             raise ValueError(f"horizon must be >= 1 or None, got {self.horizon}")
+        for name in ("solver_iterations", "ls_iterations"):
+            v = getattr(self, name)
+            if v is not None and v < 1:
+                raise ValueError(f"{name} must be >= 1 or None, got {v}")
 
 
 @flax.struct.dataclass
@@ -117,7 +126,7 @@ class Env:
         if self.arm.grip_qpos.shape[0]:
             init_qpos[self.arm.grip_qpos] = self.arm.grip_init_qpos
         self._init_qpos = init_qpos
-        self.mjx_model = scene.mjx_model
+        self.mjx_model = with_solver_caps(scene.mjx_model, cfg.solver_iterations, cfg.ls_iterations)
         self.model_fields: tuple[str, ...] = (
             tuple(getattr(task, "model_fields", ())) if cfg.randomize_model else ())
         obj_ctx = task.object_context(scene)
@@ -283,6 +292,12 @@ class Env:
             metrics=self._metrics(terms, success, nan),
             info=info,
         )
+
+
+def with_solver_caps(mjx_model, iterations: int | None, ls_iterations: int | None):
+    """The model with its solver iteration caps replaced (None keeps the scene's)."""
+    opt = {k: v for k, v in (("iterations", iterations), ("ls_iterations", ls_iterations)) if v is not None}
+    return mjx_model.replace(opt=mjx_model.opt.replace(**opt)) if opt else mjx_model
 
 
 def _task_id(task: Any) -> int:

@@ -148,3 +148,16 @@ class Progress:
 
     def print(self, iteration: int, metrics: dict[str, float]) -> None:
         print(self.line(iteration, metrics), file=self.stream, flush=True)
+
+
+class NullLogger:
+    """The MetricsLogger of processes other than 0 in a multi-host run: writes nothing."""
+
+    def write(self, iteration: int, env_steps: int, values: dict[str, float]) -> None:
+        del iteration, env_steps, values
+
+    def write_scalars(self, env_steps: int, values: dict[str, float]) -> None:
+        del env_steps, values
+
+    def close(self) -> None:
+        pass

@@ -27,7 +27,7 @@ from typing import Any, NamedTuple
 import jax
 import jax.numpy as jnp
 
-from manimorph_jax import checkpoint, config, layout, logging_utils, ppo
+from manimorph_jax import checkpoint, config, layout, logging_utils, ppo, xla_env
 from manimorph_jax.config import ConfigError, ExperimentConfig
 
 
@@ -51,7 +51,9 @@ def make_env(cfg: ExperimentConfig, envs_per_group: int):
     from manimorph_jax import multi_env
 
     specs = [multi_env.GroupSpec(robot=r, task=t, control=c, batch=n) for r, t, c, n in groups]
-    multi = multi_env.make_multi_env(specs, cfg=env_lib.EnvConfig(horizon=cfg.env.episode_length))
+    multi = multi_env.make_multi_env(specs, cfg=env_lib.EnvConfig(
+        horizon=cfg.env.episode_length, solver_iterations=cfg.env.solver_iterations,
+        ls_iterations=cfg.env.ls_iterations))
     return MjxEnv(multi, reach_reward=cfg.env.reward == "reach")
 
 
@@ -171,6 +173,11 @@ def train(
       ConfigError, checkpoint.CheckpointError: one-line problems with the inputs.
     """
     run_dir = Path(run_dir) if run_dir is not None else new_run_dir(cfg)
+    # Multi-host (jax.distributed): every process runs this loop over its own devices' share of
+    # the worlds; process 0 alone writes the config, metrics and summaries, while checkpoints are
+    # written by Orbax's own multi-process protocol (each host its shards, once).
+    primary = jax.process_index() == 0
+    quiet = quiet or not primary
     trainer = build(cfg)
     fns = trainer.fns
     ckpt_dir = run_dir / "checkpoints"
@@ -185,15 +192,16 @@ def train(
             raise ConfigError(f"{run_dir} already holds checkpoints; use --resume {run_dir} or a new --name")
         run_dir.mkdir(parents=True, exist_ok=True)
         state = fns.init(jax.random.PRNGKey(cfg.seed))
-    config.save_json(cfg, run_dir / "config.json")
+    if primary:
+        config.save_json(cfg, run_dir / "config.json")
 
     start = int(state.iteration)
     total = cfg.ppo.num_iterations
     stop = total if cfg.run.stop_after is None else min(total, start + cfg.run.stop_after)
     steps = cfg.ppo.steps_per_iteration
-    logger = logging_utils.MetricsLogger(
+    logger = (logging_utils.MetricsLogger(
         run_dir, tensorboard=cfg.run.tensorboard, start_iteration=start, start_step=start * steps
-    )
+    ) if primary else logging_utils.NullLogger())
     progress = logging_utils.Progress(total, steps, start_iteration=start)
     mngr = checkpoint.manager(ckpt_dir, cfg.run.keep_checkpoints)
     summary: dict[str, float] = {}
@@ -220,6 +228,8 @@ def train(
                     progress.print(it, summary)
             if it % cfg.run.checkpoint_every == 0 or it == stop:
                 checkpoint.save(mngr, it, state)
+                if primary:
+                    checkpoint.save_policy(run_dir / checkpoint.POLICY_FILE, state)
             if trainer.evaluate is not None and cfg.run.eval_every and it % cfg.run.eval_every == 0 and it != total:
                 ev = evaluate(trainer, cfg, state)
                 logger.write_scalars(it * steps, ev)
@@ -227,9 +237,10 @@ def train(
             ev = evaluate(trainer, cfg, state)
             logger.write_scalars(it * steps, ev)
             summary = {**summary, **ev}
-            (run_dir / "eval_summary.json").write_text(
-                json.dumps({"iteration": it, "env_steps": it * steps, **ev}, indent=2) + "\n"
-            )
+            if primary:
+                (run_dir / "eval_summary.json").write_text(
+                    json.dumps({"iteration": it, "env_steps": it * steps, **ev}, indent=2) + "\n"
+                )
             if not quiet:
                 print("eval: " + ", ".join(f"{k} {v:.3f}" for k, v in ev.items()
                                           if k in ("eval/return", "eval/success")
@@ -250,7 +261,46 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--resume", default=None, help="run directory to continue from its last checkpoint")
     p.add_argument("--list", action="store_true", help="list the experiments and exit")
     p.add_argument("--print-config", action="store_true", help="print the resolved config and exit")
+    g = p.add_argument_group("multi-host (jax.distributed; see docs/TRAINING.md)")
+    g.add_argument("--coordinator", default=None,
+                   help="host:port of process 0's coordinator; starts jax.distributed")
+    g.add_argument("--num-processes", type=int, default=None, help="processes (hosts) in the job")
+    g.add_argument("--process-id", type=int, default=None, help="this process's index, 0..N-1")
     return p
+
+
+def init_distributed(coordinator: str | None, num_processes: int | None,
+                     process_id: int | None) -> None:
+    """Starts JAX's distributed runtime when a multi-host job is described; a no-op otherwise.
+
+    Either all three values are given, or none (then the MANIMORPH_COORDINATOR,
+    MANIMORPH_NUM_PROCESSES and MANIMORPH_PROCESS_ID environment variables are read, also
+    unset = single process). Must run before any JAX computation.
+    """
+    import os
+
+    if coordinator is None and num_processes is None and process_id is None:
+        coordinator = os.environ.get("MANIMORPH_COORDINATOR")
+        num_processes = os.environ.get("MANIMORPH_NUM_PROCESSES")
+        process_id = os.environ.get("MANIMORPH_PROCESS_ID")
+    given = [v is not None for v in (coordinator, num_processes, process_id)]
+    if not any(given):
+        return
+    if not all(given):
+        raise ConfigError("multi-host needs all of --coordinator HOST:PORT, --num-processes N and "
+                          "--process-id I (or MANIMORPH_COORDINATOR/_NUM_PROCESSES/_PROCESS_ID)")
+    try:
+        n, i = int(num_processes), int(process_id)
+    except ValueError:
+        raise ConfigError(f"--num-processes and --process-id must be integers, got "
+                          f"{num_processes!r} and {process_id!r}") from None
+    if n < 1 or not 0 <= i < n or ":" not in str(coordinator):
+        raise ConfigError(f"bad multi-host setup: coordinator {coordinator!r} (HOST:PORT), "
+                          f"process {i} of {n} (0 <= id < N)")
+    # Cross-process collectives of CPU devices (tests, CPU clusters) go through gloo; GPUs use
+    # NCCL regardless. (Asking for the backend here would start it before the runtime.)
+    jax.config.update("jax_cpu_collectives_implementation", "gloo")
+    jax.distributed.initialize(coordinator_address=str(coordinator), num_processes=n, process_id=i)
 
 
 def resolve(argv: list[str]) -> tuple[ExperimentConfig, Path | None, bool, argparse.Namespace]:
@@ -277,6 +327,7 @@ def resolve(argv: list[str]) -> tuple[ExperimentConfig, Path | None, bool, argpa
 
 
 def main(argv: list[str] | None = None) -> int:
+    xla_env.configure()  # no effect once a backend has started (tests set it in conftest)
     argv = sys.argv[1:] if argv is None else argv
     logging.getLogger("absl").setLevel(logging.WARNING)
     try:
@@ -288,6 +339,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.print_config:
             print(json.dumps(config.to_dict(cfg), indent=2))
             return 0
+        init_distributed(args.coordinator, args.num_processes, args.process_id)
         train(cfg, run_dir, resume=resume)
     except (ConfigError, checkpoint.CheckpointError) as e:
         print(f"error: {e}", file=sys.stderr)
