@@ -46,6 +46,9 @@ $(RS_VENV)/.stamp: tools/requirements-robosuite.txt
 venv: $(VENV)/.stamp
 venv-robosuite: $(RS_VENV)/.stamp
 
+# Two pytest workers (the suite is bound by single-threaded XLA compiles); whole files per
+# worker so that module fixtures still compile once. PYTEST_ARGS="-k ..." narrows it.
+PYTEST_ARGS ?= -n 2 --dist loadfile
 # pytest's exit code 5 (no tests collected) must fail, not pass silently.
 test: $(VENV)/.stamp $(RS_VENV)/.stamp
 	@start=$$(date +%s); \

@@ -41,21 +41,27 @@
         <site name="robot0_right_center" pos="0 0 0" size="0.01" rgba="1 0.3 0.3 1" group="2" />
         <body name="robot0_j2s7s300_link_1" pos="0 0 0.15675" quat="0 0 1 0">
           <inertial pos="0.0 -0.002 -0.0605" quat="1.0 0.0 0.0 0.0" mass="0.7477" diaginertia="0.00152032 0.00152032 0.00059816" />
+          <geom name="robot0_j2s7s300_link_1_collider" type="capsule" group="0" fromto="-2.2e-05 -0.027893 -0.110463 -0.000383 -9e-05 -0.033684" size="0.047118" contype="0" conaffinity="1" rgba="0.6 0.6 0.65 1" />
           <joint name="robot0_j2s7s300_joint_1" pos="0 0 0" axis="0 0 1" limited="true" range="-6.28319 6.28319" damping="0.1" frictionloss="0.01" armature="5.0" />
           <body name="robot0_j2s7s300_link_2" pos="0 0.0016 -0.11875" quat="0 0 -0.707107 0.707107">
             <inertial pos="0.0 -0.103563 0.0" quat="0.7071067811865475 0.7071067811865475 0.0 0.0" mass="0.8447" diaginertia="0.00247074 0.00247074 0.000380115" />
+            <geom name="robot0_j2s7s300_link_2_collider" type="capsule" group="0" fromto="0.001271 -0.165617 0.002118 -0.000538 -0.00625 -0.028561" size="0.046881" contype="0" conaffinity="1" rgba="0.6 0.6 0.65 1" />
             <joint name="robot0_j2s7s300_joint_2" pos="0 0 0" axis="0 0 1" limited="true" range="0.820305 5.46288" damping="0.1" frictionloss="0.01" armature="2.5" />
             <body name="robot0_j2s7s300_link_3" pos="0 -0.205 0" quat="0.707107 -0.707107 0 0">
               <inertial pos="0.0 0.0 -0.102245" quat="1.0 0.0 0.0 0.0" mass="0.8447" diaginertia="0.00247074 0.00247074 0.000380115" />
+              <geom name="robot0_j2s7s300_link_3_collider" type="capsule" group="0" fromto="0.000538 0.028686 -0.198625 -0.001271 -0.001993 -0.039258" size="0.046881" contype="0" conaffinity="1" rgba="0.6 0.6 0.65 1" />
               <joint name="robot0_j2s7s300_joint_3" pos="0 0 0" axis="0 0 1" limited="true" range="-6.28319 6.28319" damping="0.1" frictionloss="0.01" armature="1.6666666666666667" />
               <body name="robot0_j2s7s300_link_4" pos="0 0 -0.205" quat="0 0 0.707107 0.707107">
                 <inertial pos="0.0 0.081 -0.0086" quat="0.7071067811865475 0.7071067811865475 0.0 0.0" mass="0.6763" diaginertia="0.00142022 0.00142022 0.000304335" />
+                <geom name="robot0_j2s7s300_link_4_collider" type="capsule" group="0" fromto="-3.5e-05 0.001006 -0.026427 -8e-05 0.168209 -0.011815" size="0.04183" contype="0" conaffinity="1" rgba="0.6 0.6 0.65 1" />
                 <joint name="robot0_j2s7s300_joint_4" pos="0 0 0" axis="0 0 1" limited="true" range="0.523599 5.75959" damping="0.1" frictionloss="0.01" armature="1.25" />
                 <body name="robot0_j2s7s300_link_5" pos="0 0.2073 -0.0114" quat="0 0 -0.707107 0.707107">
                   <inertial pos="0.0 0.00288489 -0.0541933" quat="1.0 0.0 0.0 0.0" mass="0.463" diaginertia="0.000432132 0.000432132 9.26e-05" />
+                  <geom name="robot0_j2s7s300_link_5_collider" type="capsule" group="0" fromto="-9.1e-05 0.029196 -0.095636 -0.000604 -0.001231 -0.026956" size="0.03813" contype="0" conaffinity="1" rgba="0.6 0.6 0.65 1" />
                   <joint name="robot0_j2s7s300_joint_5" pos="0 0 0" axis="0 0 1" limited="true" range="-6.28319 6.28319" damping="0.1" frictionloss="0.01" armature="1.0" />
                   <body name="robot0_j2s7s300_link_6" pos="0 0 -0.10375" quat="0 0 0.707107 0.707107">
                     <inertial pos="0.0 0.0497209 -0.00285628" quat="0.7071067811865475 0.7071067811865475 0.0 0.0" mass="0.463" diaginertia="0.000432132 0.000432132 9.26e-05" />
+                    <geom name="robot0_j2s7s300_link_6_collider" type="capsule" group="0" fromto="-9.1e-05 0.007989 -0.029071 -0.000604 0.076669 0.001356" size="0.03813" contype="0" conaffinity="1" rgba="0.6 0.6 0.65 1" />
                     <joint name="robot0_j2s7s300_joint_6" pos="0 0 0" axis="0 0 1" limited="true" range="1.13446 5.14872" damping="0.01" frictionloss="0.01" armature="0.8333333333333334" />
                     <body name="robot0_j2s7s300_link_7" pos="0 0.10375 0" quat="0 0 -0.707107 0.707107">
                       <inertial pos="0.0 0.0 -0.06" quat="0.5 0.5 -0.5 0.5" mass="1e-06" diaginertia="1e-06 1e-06 1e-06" />

@@ -41,24 +41,31 @@
         <site name="robot0_right_center" pos="0 0 0" size="0.01" rgba="1 0.3 0.3 1" group="2" />
         <body name="robot0_shoulder_link" pos="0 0 0.15643" quat="-3.67321e-06 1 0 0">
           <inertial pos="-2.3e-05 -0.010364 -0.07336" quat="0.7070507380750399 0.04512458328372486 -0.04535438319859613 0.7042627391078463" mass="1.3773" diaginertia="0.00488868 0.00457 0.00135132" />
+          <geom name="robot0_shoulder_link_collider" type="capsule" group="0" fromto="-3.5e-05 -0.018477 -0.116288 0.0 -0.005114 -0.052595" size="0.061777" contype="0" conaffinity="1" rgba="0.6 0.6 0.65 1" />
           <joint name="robot0_Actuator1" pos="0 0 0" axis="0 0 1" damping="0.1" frictionloss="0.1" armature="5.0" />
           <body name="robot0_HalfArm1_Link" pos="0 0.005375 -0.12838" quat="0.707105 0.707108 0 0">
             <inertial pos="-4.4e-05 -0.09958 -0.013278" quat="0.48234803764726575 0.516286040296127 -0.5168620403410837 0.48336603772672065" mass="1.1636" diaginertia="0.0113017 0.011088 0.00102532" />
+            <geom name="robot0_HalfArm1_Link_collider" type="capsule" group="0" fromto="-4e-06 -0.18102 -0.007261 3.8e-05 -0.002637 -0.028318" size="0.049648" contype="0" conaffinity="1" rgba="0.6 0.6 0.65 1" />
             <joint name="robot0_Actuator2" pos="0 0 0" axis="0 0 1" limited="true" range="-2.41 2.41" damping="0.1" frictionloss="0.1" armature="2.5" />
             <body name="robot0_HalfArm2_Link" pos="0 -0.21038 -0.006375" quat="0.707105 -0.707108 0 0">
               <inertial pos="-4.4e-05 -0.006641 -0.117892" quat="0.7061437973926575 0.021372193867873063 -0.02091279399968444 0.7074367970216691" mass="1.1636" diaginertia="0.0111633 0.010932 0.00100671" />
+              <geom name="robot0_HalfArm2_Link_collider" type="box" group="0" pos="3.5e-05 -0.008977 -0.129077" quat="-0.47897292 0.52123688 0.517399999 0.480826682" size="0.124595 0.043974 0.04185" contype="0" conaffinity="1" rgba="0.6 0.6 0.65 1" />
               <joint name="robot0_Actuator3" pos="0 0 0" axis="0 0 1" damping="0.1" frictionloss="0.1" armature="1.6666666666666667" />
               <body name="robot0_forearm_link" pos="0 0.006375 -0.21038" quat="0.707105 0.707108 0 0">
                 <inertial pos="-1.8e-05 -0.075478 -0.015006" quat="0.4836781436255858 0.5159611532118494 -0.515859153181561 0.4834551435593672" mass="0.9302" diaginertia="0.00834839 0.008147 0.000598606" />
+                <geom name="robot0_forearm_link_collider" type="capsule" group="0" fromto="-3.7e-05 -0.17707 -0.009335 -0.000192 -0.00146 -0.02908" size="0.048269" contype="0" conaffinity="1" rgba="0.6 0.6 0.65 1" />
                 <joint name="robot0_Actuator4" pos="0 0 0" axis="0 0 1" limited="true" range="-2.66 2.66" damping="0.1" frictionloss="0.1" armature="1.25" />
                 <body name="robot0_SphericalWrist1_Link" pos="0 -0.20843 -0.006375" quat="0.707105 -0.707108 0 0">
                   <inertial pos="1e-06 -0.009432 -0.063883" quat="0.7035584863950276 0.07074924891147437 -0.07074924891147437 0.7035584863950276" mass="0.6781" diaginertia="0.00165901 0.001596 0.000346988" />
+                  <geom name="robot0_SphericalWrist1_Link_collider" type="capsule" group="0" fromto="-0.000141 -0.023845 -0.100445 2.8e-05 -0.003521 -0.034401" size="0.042392" contype="0" conaffinity="1" rgba="0.6 0.6 0.65 1" />
                   <joint name="robot0_Actuator5" pos="0 0 0" axis="0 0 1" damping="0.1" frictionloss="0.1" armature="1.0" />
                   <body name="robot0_SphericalWrist2_Link" pos="0 0.00017505 -0.10593" quat="0.707105 0.707108 0 0">
                     <inertial pos="1e-06 -0.045483 -0.00965" quat="0.444259972348816 0.5501209657599221 -0.5501209657599221 0.444259972348816" mass="0.6781" diaginertia="0.00170087 0.001641 0.00035013" />
+                    <geom name="robot0_SphericalWrist2_Link_collider" type="capsule" group="0" fromto="8.9e-05 -0.087868 0.000946 -0.000354 -0.005058 -0.027628" size="0.040341" contype="0" conaffinity="1" rgba="0.6 0.6 0.65 1" />
                     <joint name="robot0_Actuator6" pos="0 0 0" axis="0 0 1" limited="true" range="-2.23 2.23" damping="0.01" frictionloss="0.1" armature="0.8333333333333334" />
                     <body name="robot0_Bracelet_Link" pos="0 -0.10593 -0.00017505" quat="0.707105 -0.707108 0 0">
                       <inertial pos="-0.000281 -0.011402 -0.029798" quat="0.6019612330701042 0.4066301574409247 -0.3811691475828144 0.5718432214088746" mass="0.5006" diaginertia="0.000657515 0.000586793 0.000320693" />
+                      <geom name="robot0_Bracelet_Link_collider" type="box" group="0" pos="0.000717 -0.025956 -0.040089" quat="0.990876349 0.134399527 0.001126255 -0.009977984" size="0.043591 0.050476 0.017526" contype="0" conaffinity="1" rgba="0.6 0.6 0.65 1" />
                       <joint name="robot0_Actuator7" pos="0 0 0" axis="0 0 1" damping="0.01" frictionloss="0.1" armature="0.7142857142857143" />
                       <body name="robot0_right_hand" pos="0 0 -0.0615" quat="0 0.707105 -0.707108 0">
                         <inertial pos="0.0 0.0 -0.0615" quat="0.0 0.7071052811843601 -0.707108281185553 0.0" mass="0.0" diaginertia="0.0 0.0 0.0" />

@@ -41,11 +41,14 @@
         <site name="robot0_right_center" pos="0 0 0" size="0.01" rgba="1 0.3 0.3 1" group="2" />
         <body name="robot0_right_l0" pos="0 0 0.08">
           <inertial pos="0.024366 0.010969 0.14363" quat="0.8948233356826679 0.008999583376090046 -0.170275063876729 0.412573154772067" mass="5.3213" diaginertia="0.0651588 0.0510944 0.0186218" />
+          <geom name="robot0_right_l0_collider" type="sphere" group="0" pos="0.079999 0.0 0.23" size="0.070001" contype="0" conaffinity="1" rgba="0.6 0.6 0.65 1" />
           <joint axis="0 0 1" limited="true" name="robot0_right_j0" pos="0 0 0" range="-3.0503 3.0503" frictionloss="0.1" damping="0.1" armature="5.0" />
           <body name="robot0_head" pos="0 0 0.2965">
             <inertial pos="0.0053207 -2.6549e-05 0.1021" quat="0.999993326518511 7.084052313089649e-05 -0.0035985711750079435 -0.0006262472044826693" mass="1.5795" diaginertia="0.0118334 0.00827089 0.00496574" />
+            <geom name="robot0_head_collider" type="sphere" group="0" pos="-0.0 0.0 0.08" size="0.018" contype="0" conaffinity="1" rgba="0.6 0.6 0.65 1" />
             <body name="robot0_screen" pos="0.03 0 0.105" quat="0.5 0.5 0.5 0.5">
               <inertial pos="0.0 0.0 0.0" quat="1.0 0.0 0.0 0.0" mass="0.0001" diaginertia="1e-08 1e-08 1e-08" />
+              <geom name="robot0_screen_collider" type="sphere" group="0" pos="-0.0 0.0 -0.0" size="0.001" contype="0" conaffinity="1" rgba="0.6 0.6 0.65 1" />
             </body>
             <body name="robot0_head_camera" pos="0.0228027 0 0.216572" quat="0.342813 -0.618449 0.618449 -0.342813">
               <inertial pos="0.0228027 0.0 0.216572" quat="0.34281302791526597 -0.6184490503603083 0.6184490503603083 -0.34281302791526597" mass="0.0" diaginertia="0.0 0.0 0.0" />
@@ -56,21 +59,26 @@
           </body>
           <body name="robot0_right_l1" pos="0.081 0.05 0.237" quat="0.5 -0.5 0.5 0.5">
             <inertial pos="-0.0030849 -0.026811 0.092521" quat="0.4248880189998964 0.89198703988736 0.13236400591897698 -0.07942960355188702" mass="4.505" diaginertia="0.0224339 0.0221624 0.0097097" />
+            <geom name="robot0_right_l1_collider" type="sphere" group="0" pos="-1e-06 0.0 0.1225" size="0.070001" contype="0" conaffinity="1" rgba="0.6 0.6 0.65 1" />
             <joint axis="0 0 1" limited="true" name="robot0_right_j1" pos="0 0 0" range="-3.8095 2.2736" frictionloss="0.1" damping="0.1" armature="2.5" />
             <body name="robot0_right_l2" pos="0 -0.14 0.1425" quat="0.707107 0.707107 0 0">
               <inertial pos="-0.00016044 -0.014967 0.13582" quat="0.7078312356222993 -0.05247611746820829 0.051600717176805734 0.7025372338600362" mass="1.745" diaginertia="0.0257928 0.025506 0.00292515" />
+              <geom name="robot0_right_l2_collider" type="box" group="0" pos="0.0 -0.0 0.08" quat="0.5 -0.5 -0.5 -0.5" size="0.17 0.057956 0.057956" contype="0" conaffinity="1" rgba="0.6 0.6 0.65 1" />
               <joint axis="0 0 1" limited="true" name="robot0_right_j2" pos="0 0 0" range="-3.0426 3.0426" frictionloss="0.1" damping="0.1" armature="1.6666666666666667" />
               <body name="robot0_right_l3" pos="0 -0.042 0.26" quat="0.707107 -0.707107 0 0">
                 <inertial pos="-0.0048135 -0.0281 -0.084154" quat="0.9029988484727379 0.3853909353296703 -0.0880900852180881 0.16824697176740255" mass="2.5097" diaginertia="0.0102404 0.0096997 0.00369622" />
+                <geom name="robot0_right_l3_collider" type="sphere" group="0" pos="-1e-06 -0.01 -0.12" size="0.060001" contype="0" conaffinity="1" rgba="0.6 0.6 0.65 1" />
                 <joint axis="0 0 1" limited="true" name="robot0_right_j3" pos="0 0 0" range="-3.0439 3.0439" frictionloss="0.1" damping="0.1" armature="1.25" />
                 <body name="robot0_right_l4" pos="0 -0.125 -0.1265" quat="0.707107 0.707107 0 0">
                   <inertial pos="-0.0018844 0.0069001 0.1341" quat="0.8036124544138163 0.031257017674714484 -0.029833416869719652 0.5935823356493706" mass="1.1136" diaginertia="0.0136549 0.0135493 0.00127353" />
+                  <geom name="robot0_right_l4_collider" type="box" group="0" pos="-0.0 -0.0 0.11" quat="0.707106781 0.0 -0.707106781 -0.0" size="0.15 0.043467 0.043467" contype="0" conaffinity="1" rgba="0.6 0.6 0.65 1" />
                   <joint axis="0 0 1" limited="true" name="robot0_right_j4" pos="0 0 0" range="-2.9761 2.9761" frictionloss="0.1" damping="0.1" armature="1.0" />
                   <body name="robot0_right_arm_itb" pos="-0.055 0 0.075" quat="0.707107 0 -0.707107 0">
                     <inertial pos="0.0 0.0 0.0" quat="1.0 0.0 0.0 0.0" mass="0.0001" diaginertia="1e-08 1e-08 1e-08" />
                   </body>
                   <body name="robot0_right_l5" pos="0 0.031 0.275" quat="0.707107 -0.707107 0 0">
                     <inertial pos="0.0061133 -0.023697 0.076416" quat="0.404075870002859 0.9134997061137303 0.04731248477887889 0.0015833494906132184" mass="1.5625" diaginertia="0.00474131 0.00422857 0.00190672" />
+                    <geom name="robot0_right_l5_collider" type="sphere" group="0" pos="-1e-06 0.0 0.1" size="0.060001" contype="0" conaffinity="1" rgba="0.6 0.6 0.65 1" />
                     <joint axis="0 0 1" limited="true" name="robot0_right_j5" pos="0 0 0" range="-2.9761 2.9761" damping="0.2" frictionloss="0.1" armature="0.8333333333333334" />
                     <body name="robot0_right_hand_camera" pos="0.039552 -0.033 0.0695" quat="0.707107 0 0.707107 0">
                       <inertial pos="0.039552 -0.033 0.0695" quat="0.7071067811865475 0.0 0.7071067811865475 0.0" mass="0.0" diaginertia="0.0 0.0 0.0" />
@@ -80,6 +88,7 @@
                     </body>
                     <body name="robot0_right_l6" pos="0 -0.11 0.1053" quat="0.0616248 0.06163 -0.704416 0.704416">
                       <inertial pos="-8.0726e-06 0.0085838 -0.0049566" quat="0.4790438215856708 0.5156358079574088 -0.513068808913458 0.4913218170128735" mass="0.3292" diaginertia="0.000360258 0.000311068 0.000214974" />
+                      <geom name="robot0_right_l6_collider" type="box" group="0" pos="-0.0 0.015 -0.01" quat="1.0 -0.0 0.0 0.0" size="0.053126 0.053126 0.025" contype="0" conaffinity="1" rgba="0.6 0.6 0.65 1" />
                       <joint axis="0 0 1" limited="true" name="robot0_right_j6" pos="0 0 0" range="-4.7124 4.7124" damping="0.1" frictionloss="0.1" armature="0.7142857142857143" />
                       <body name="robot0_right_hand" pos="0 0 0.024" quat="0.707105 0 0 0.707108">
                         <inertial pos="0.0 0.0 0.024" quat="0.7071052811843601 0.0 0.0 0.707108281185553" mass="0.0" diaginertia="0.0 0.0 0.0" />
@@ -113,15 +122,18 @@
                   </body>
                   <body name="robot0_right_l4_2" pos="0 0 0">
                     <inertial pos="1e-08 1e-08 1e-08" quat="0.8204732553337782 0.33985110576270017 -0.17592005474685732 0.4247081321704654" mass="1e-08" diaginertia="1e-08 1e-08 1e-08" />
+                    <geom name="robot0_right_l4_2_collider" type="sphere" group="0" pos="-1e-06 0.01 0.26" size="0.060001" contype="0" conaffinity="1" rgba="0.6 0.6 0.65 1" />
                   </body>
                 </body>
               </body>
               <body name="robot0_right_l2_2" pos="0 0 0">
                 <inertial pos="1e-08 1e-08 1e-08" quat="0.8204732553337782 0.33985110576270017 -0.17592005474685732 0.4247081321704654" mass="1e-08" diaginertia="1e-08 1e-08 1e-08" />
+                <geom name="robot0_right_l2_2_collider" type="sphere" group="0" pos="-1e-06 0.0 0.26" size="0.060001" contype="0" conaffinity="1" rgba="0.6 0.6 0.65 1" />
               </body>
             </body>
             <body name="robot0_right_l1_2" pos="0 0 0">
               <inertial pos="1e-08 1e-08 1e-08" quat="0.8204732553337782 0.33985110576270017 -0.17592005474685732 0.4247081321704654" mass="1e-08" diaginertia="1e-08 1e-08 1e-08" />
+              <geom name="robot0_right_l1_2_collider" type="sphere" group="0" pos="-0.0 -0.0 0.035" size="0.09496" contype="0" conaffinity="1" rgba="0.6 0.6 0.65 1" />
             </body>
           </body>
         </body>

@@ -8,6 +8,7 @@ one live subprocess check and one exporter re-run.
 from __future__ import annotations
 
 import hashlib
+import itertools
 import json
 import os
 import pathlib
@@ -95,7 +96,7 @@ def test_scene_loads_in_mjx(robot, task, variant):
     from mujoco.mjx._src import collision_driver
 
     n_pairs = len(list(collision_driver.geom_pairs(s.mj_model)))
-    assert 1 <= n_pairs <= {"lift": 20, "door": 48, "wipe": 8}[task], n_pairs
+    assert 1 <= n_pairs <= {"lift": 20, "door": 48, "wipe": 24}[task], n_pairs
     if task == "lift":
         assert sp.object_qpos_adr >= 0 and sp.object_kind == (variant or "box")
         assert len(sp.left_pad_geom_ids) >= 1 and len(sp.right_pad_geom_ids) >= 1
@@ -375,6 +376,255 @@ def test_mjx_rollout_matches_c_mujoco():
     obj = slice(sp.object_qpos_adr, sp.object_qpos_adr + 3)
     np.testing.assert_allclose(out[0][:, obj], traj[:, obj], atol=2e-4)
     np.testing.assert_allclose(out[0][:, sp.arm_qpos_adr], traj[:, sp.arm_qpos_adr], atol=2e-3)
+
+
+# --- Wipe arm colliders (robosuite's arm-contact penalty and termination) -------------------
+
+
+def _wipe_arm(robot):
+    """(scene, task, [K] arm collider geom ids as the Wipe task resolves them)."""
+    from manimorph_jax import tasks as T
+
+    s = scenes.load_scene(robot, "wipe")
+    task = T.make_task("wipe", s)
+    return s, task, np.asarray(task.idx.arm_geoms)
+
+
+def _table(m):
+    return mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "table_collision")
+
+
+def _arm_contacts(m, d, arm):
+    """Arm geoms in an active C MuJoCo contact, and the geoms they touch."""
+    hits = set()
+    for c in d.contact[:d.ncon]:
+        for a, b in ((c.geom1, c.geom2), (c.geom2, c.geom1)):
+            if a in arm:
+                hits.add((int(a), int(b)))
+    return hits
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_wipe_arm_colliders_touch_only_the_table(robot):
+    """One primitive per moving arm link; its only contact pair is the table; none touches the
+    table at reset (robosuite's init noise included)."""
+    from mujoco.mjx._src import collision_driver
+
+    s, task, arm = _wipe_arm(robot)
+    m, e = s.mj_model, s.entry
+    names = {mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g) for g in arm}
+    assert names == {g for g, r in e["collision_geoms"].items() if r == "arm"}
+    assert names == set(e["arm_colliders"]["geoms"]) and not e["arm_colliders"]["excluded"]
+    assert len(arm) >= 6
+    bodies = m.geom_bodyid[arm]
+    assert len(set(bodies)) == len(arm), "one collider per link body"
+    assert np.all(m.body_weldid[bodies] != 0), "colliders on moving links only"
+    kinds = {mujoco.mjtGeom.mjGEOM_CAPSULE, mujoco.mjtGeom.mjGEOM_SPHERE, mujoco.mjtGeom.mjGEOM_BOX}
+    assert {int(t) for t in m.geom_type[arm]} <= {int(k) for k in kinds}
+    table = _table(m)
+    # bit math: no overlap with any other collider but the table
+    others = [g for g in range(m.ngeom) if g != table and g not in arm
+              and (m.geom_contype[g] | m.geom_conaffinity[g])]
+    assert {mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g) for g in others} == set(e["wipe"]["tool_geoms"])
+    for a in arm:
+        assert (m.geom_contype[a] & m.geom_conaffinity[table]) or \
+            (m.geom_contype[table] & m.geom_conaffinity[a])
+        for g in list(others) + [b for b in arm if b != a]:
+            assert not (m.geom_contype[a] & m.geom_conaffinity[g]), (a, g)
+            assert not (m.geom_contype[g] & m.geom_conaffinity[a]), (a, g)
+    # the pair list MJX compiles
+    pairs = [(int(g1), int(g2)) for g1, g2, _ in collision_driver.geom_pairs(m)]
+    with_arm = sorted(tuple(sorted(p)) for p in pairs if p[0] in arm or p[1] in arm)
+    assert with_arm == sorted(tuple(sorted((int(a), table))) for a in arm)
+    assert len(pairs) == e["arm_colliders"]["contact_pairs"] == len(arm) + 8
+    assert e["arm_colliders"]["contact_pairs_without_arm"] == 8
+    # reset: nominal pose and robosuite's Gaussian init noise (0.02 rad), other seed than export
+    noise = e["arm_colliders"]["reset_noise"]
+    assert noise["std"] == 0.02
+    d = _init_data(m)
+    fromto = np.zeros(6)
+    nominal = [mujoco.mj_geomDistance(m, d, int(a), table, 1.0, fromto) for a in arm]
+    exported = [e["arm_colliders"]["geoms"][mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, a)]
+                ["table_clearance"] for a in arm]
+    np.testing.assert_allclose(nominal, exported, atol=2e-3)  # the exporter's distance is MuJoCo's
+    rng = np.random.default_rng(1)
+    for dq in [np.zeros(7)] + list(rng.standard_normal((64, 7)) * noise["std"]):
+        d.qpos[:] = s.spec.init_qpos
+        d.qpos[s.spec.arm_qpos_adr] += dq
+        mujoco.mj_forward(m, d)
+        assert not _arm_contacts(m, d, set(arm))
+        assert min(mujoco.mj_geomDistance(m, d, int(a), table, 1.0, fromto) for a in arm) > 0.05
+
+
+def _into_table(m, spec, targets, table, joints):
+    """The smallest turn of the given arm joints from the initial pose (0.1 rad grid, at least
+    0.15 rad inside the joint limits) that puts one of `targets` 1 cm deep into the table, by
+    C MuJoCo's contacts; None if there is none."""
+    d = mujoco.MjData(m)
+    adr = spec.arm_qpos_adr[list(joints)]
+    lo, hi = spec.arm_jnt_range[list(joints)].T
+    limited = spec.arm_jnt_limited[list(joints)]
+    grid = np.round(np.arange(-2.5, 2.51, 0.1), 2)
+    for deltas in sorted(itertools.product(grid, repeat=len(joints)), key=lambda x: (np.abs(x).sum(), x)):
+        q = spec.init_qpos.copy()
+        q[adr] += deltas
+        if np.any(limited & ((q[adr] < lo + 0.15) | (q[adr] > hi - 0.15))):
+            continue
+        d.qpos[:] = q
+        mujoco.mj_forward(m, d)
+        if any(c.dist < -0.01 and (c.geom1 in targets or c.geom2 in targets) for c in d.contact[:d.ncon]):
+            return q
+    return None
+
+
+def test_wipe_arm_link_in_table_penalises_and_terminates():
+    """Arm links pushed into the table (the wrist by the shoulder alone; the elbow link by
+    shoulder and elbow): C MuJoCo and MJX see arm-table contacts only, the Wipe task's arm_contact
+    term fires, the reward is robosuite's -10 and the episode ends; the initial pose is safe."""
+    import jax
+    import jax.numpy as jnp
+    from mujoco import mjx
+
+    from manimorph_jax.tasks import common
+
+    s, task, arm = _wipe_arm("Kinova3")
+    m, sp, mx = s.mj_model, s.spec, s.mjx_model
+    table = _table(m)
+    elbow = {int(g) for g in arm if m.geom_bodyid[g] == m.jnt_bodyid[sp.arm_joint_ids[3]]}
+    assert len(elbow) == 1
+    q_wrist = _into_table(m, sp, set(arm), table, (1,))
+    q_elbow = _into_table(m, sp, elbow, table, (1, 3))
+    assert q_wrist is not None and q_elbow is not None, "no joint angles put an arm link into the table"
+    qs = np.stack([sp.init_qpos, q_wrist, q_elbow])
+    c_hits = []
+    for q in qs:
+        d = mujoco.MjData(m)
+        d.qpos[:] = q
+        mujoco.mj_forward(m, d)
+        hits = _arm_contacts(m, d, set(arm))
+        assert {b for _, b in hits} <= {table}
+        c_hits.append({a for a, _ in hits})
+    assert not c_hits[0] and c_hits[1] and elbow <= c_hits[2]
+
+    def run(qpos):
+        dx = mjx.forward(mx, mjx.make_data(mx).replace(qpos=qpos))
+        ts = common.initial_state()
+        terms = task.reward_terms(mx, dx, ts)
+        c = common.contacts(dx)
+        return terms, task.reward(terms), task.terminated(mx, dx, ts), c.geom, common.contact_active(c)
+
+    terms, reward, term, geom, active = jax.tree.map(
+        np.asarray, jax.jit(jax.vmap(run))(jnp.asarray(qs, jnp.float32)))
+    norm = task.cfg.reward_normalization_factor
+    assert terms["arm_contact"][0] == 0 and not term[0] and reward[0] > 0
+    np.testing.assert_array_equal(terms["arm_contact"][1:], 1.0)
+    np.testing.assert_array_equal(terms["joint_limit"], 0.0)
+    assert term[1:].all()
+    np.testing.assert_allclose(reward[1:], -10.0 * norm, rtol=1e-6)
+    for i in (1, 2):
+        g = geom[i][active[i]]
+        assert {int(x) for x in g.ravel() if x in set(arm)} == c_hits[i]
+        assert all(table in pair for pair in g.tolist() if set(pair) & set(arm.tolist()))
+
+
+_ARM_ORACLE = r"""
+import sys
+import mujoco
+import numpy as np
+import robosuite.models.robots as R
+
+rng = np.random.default_rng(0)
+out = {}
+
+
+def surface(gtype, size, n=600):
+    # random points on a primitive's surface (geom frame); Sawyer's colliders are primitives
+    u = rng.standard_normal((n, 3))
+    u /= np.linalg.norm(u, axis=1, keepdims=True)
+    if gtype == mujoco.mjtGeom.mjGEOM_SPHERE:
+        return size[0] * u
+    if gtype == mujoco.mjtGeom.mjGEOM_CYLINDER:
+        r, h = size[0], size[1]
+        ang = rng.uniform(0, 2 * np.pi, n)
+        side = rng.uniform(0, 1, n) < h / (h + r / 2)  # area weights 4 pi r h : 2 pi r^2
+        rad = np.where(side, r, r * np.sqrt(rng.uniform(0, 1, n)))
+        z = np.where(side, rng.uniform(-h, h, n), np.sign(rng.uniform(-1, 1, n)) * h)
+        return np.stack([rad * np.cos(ang), rad * np.sin(ang), z], -1)
+    raise SystemExit(f"oracle: geom type {gtype} not handled")
+
+
+for name in sys.argv[2:]:
+    rm = getattr(R, name)(idn=0)
+    m = rm.get_model(mode="mujoco")
+    for g in rm.contact_geoms:
+        gid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, g)
+        if m.geom_type[gid] == mujoco.mjtGeom.mjGEOM_MESH:
+            k = m.geom_dataid[gid]
+            local = m.mesh_vert[m.mesh_vertadr[k]:m.mesh_vertadr[k] + m.mesh_vertnum[k]]
+        else:
+            local = surface(m.geom_type[gid], m.geom_size[gid])
+        rot = np.zeros(9)
+        mujoco.mju_quat2Mat(rot, m.geom_quat[gid])
+        pts = local @ rot.reshape(3, 3).T + m.geom_pos[gid]  # body frame
+        b = m.geom_bodyid[gid]
+        key = f"{name}|{mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, b)}|{int(m.body_weldid[b] == 0)}"
+        out[key] = np.concatenate([out[key], pts]) if key in out else pts
+np.savez(sys.argv[1], **out)
+"""
+
+
+def _collider_distance(m, g, pts):
+    """[P] distance of body-frame points to geom g (0 inside), g given in its body's frame."""
+    rot = np.zeros(9)
+    mujoco.mju_quat2Mat(rot, m.geom_quat[g])
+    local = (pts - m.geom_pos[g]) @ rot.reshape(3, 3)
+    size = m.geom_size[g]
+    if m.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX:
+        return np.linalg.norm(np.clip(np.abs(local) - size, 0, None), axis=1)
+    half = size[1] if m.geom_type[g] == mujoco.mjtGeom.mjGEOM_CAPSULE else 0.0
+    nearest = np.zeros_like(local)
+    nearest[:, 2] = np.clip(local[:, 2], -half, half)
+    return np.clip(np.linalg.norm(local - nearest, axis=1) - size[0], 0, None)
+
+
+@pytest.mark.robosuite
+@needs_robosuite
+def test_wipe_arm_colliders_fit_robosuite_geometry(tmp_path):
+    """robosuite's own link collision geometry (mesh vertices; Sawyer: primitive surfaces, sampled
+    in the robosuite subprocess): >= 90 % of it lies within 1 cm of the link's collider, and the
+    collider sticks out of it by less than 7 cm in any direction."""
+    out = tmp_path / "arm.npz"
+    res = subprocess.run([ROBOSUITE_PY, "-c", _ARM_ORACLE, str(out), *ROBOTS], capture_output=True,
+                         text=True, timeout=300)
+    assert res.returncode == 0, res.stderr[-2000:]
+    ref = np.load(out)
+    u = np.random.default_rng(0).standard_normal((500, 3))
+    u /= np.linalg.norm(u, axis=1, keepdims=True)
+    for robot in ROBOTS:
+        s, _, arm = _wipe_arm(robot)
+        m = s.mj_model
+        by_body = {mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, m.geom_bodyid[g]): int(g) for g in arm}
+        links = [k for k in ref.files if k.startswith(robot + "|")]
+        moving = [k.split("|")[1] for k in links if k.endswith("|0")]
+        assert sorted(moving) == sorted(by_body), robot  # every moving link, nothing else
+        for key in links:
+            _, body, static = key.split("|")
+            if static == "1":
+                continue
+            pts, g = ref[key], by_body[body]
+            dist = _collider_distance(m, g, pts)
+            assert np.mean(dist <= 0.01) >= 0.9, (robot, body, np.mean(dist <= 0.01))
+            # protrusion: the collider's support beyond the points' (their convex hull's)
+            rot = np.zeros(9)
+            mujoco.mju_quat2Mat(rot, m.geom_quat[g])
+            rot = rot.reshape(3, 3)
+            size = m.geom_size[g]
+            if m.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX:
+                support = m.geom_pos[g] @ u.T + np.abs(u @ rot) @ size
+            else:
+                half = size[1] if m.geom_type[g] == mujoco.mjtGeom.mjGEOM_CAPSULE else 0.0
+                support = m.geom_pos[g] @ u.T + half * np.abs(u @ rot[:, 2]) + size[0]
+            assert np.max(support - (pts @ u.T).max(0)) < 0.07, (robot, body)
 
 
 # --- errors --------------------------------------------------------------------------------

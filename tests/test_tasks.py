@@ -223,7 +223,7 @@ def test_wipe_parity_with_robosuite():
     Two levels: (1) given robosuite's contact-derived inputs (ncon, arm contact) the JAX reward,
     wiped set, success and termination equal robosuite's on every state; (2) with the exported
     scene's own MJX contacts they are equal wherever the contact-derived flags agree (the export
-    keeps 8 of the tool's 35 colliders and no arm colliders: see docs/TASKS.md).
+    keeps 8 of the tool's 35 colliders and one fitted primitive per arm link: see docs/TASKS.md).
     """
     ref = load_ref("wipe")
     for robot in robots_for(ref):

@@ -138,6 +138,10 @@ def test_smoke_learns_and_writes_outputs(smoke_run):
     first, last = ret[:3].mean(), ret[-3:].mean()
     # Random-policy return is ~7 (50 steps of 1 - tanh(2 d)); it must at least double.
     assert last > 2.0 * first and last > first + 8.0, ret
+    # Success per robot x task (the smoke group is Sawyer / lift) beside the per-task figure.
+    per_group = [float(r["train/success/Sawyer_lift"]) for r in rows if r.get("train/success/Sawyer_lift")]
+    per_task = [float(r["train/success/lift"]) for r in rows if r.get("train/success/Sawyer_lift")]
+    assert per_group and per_group == per_task
     ev = json.loads((run_dir / "eval_summary.json").read_text())
     assert ev["eval/episodes"] >= cfg.run.eval_episodes
     assert ev["eval/return"] > 2.0 * first and ev["eval/success"] >= 0.5, ev

@@ -12,6 +12,10 @@ MJCF, and rewrites it into a scene that MuJoCo MJX can simulate quickly:
   meshes become boxes fitted to their local bounding box: the Robotiq linkages are held in shape
   only by these contacts), with contype/conaffinity bits so that only the wanted pairs can
   collide (see ROLE_BITS);
+* in the tasks of ARM_COLLIDER_TASKS (Wipe) every moving arm link gets one primitive collider
+  (a capsule, or a box where that protrudes less) fitted to robosuite's collision geometry of
+  that link, colliding with the table only: Wipe penalises and ends the episode on any arm-link
+  contact;
 * geoms MJX cannot collide (cylinder vs box) become capsules (static door frame) or low-poly
   convex prisms (moving cylinders such as the Lift cylinder and the door handle base);
 * meshes, textures and materials are dropped: the scenes need no files besides themselves.
@@ -68,6 +72,7 @@ ROLE_BITS = {
     "finger": (0, MOVABLE),
     "pad": (0, MOVABLE | STATIC),
     "wipe_tool": (0, STATIC),
+    "arm": (0, STATIC),
 }
 
 DOOR_ROLES = {
@@ -86,6 +91,35 @@ WIPE_TOOL_KEEP = ("corner1", "corner2", "corner3", "corner4", "surface1a", "surf
                   "surface2a", "surface2g")
 """Wiping-tool colliders kept (name suffixes): the 4 corner spheres and the 4 end boxes, out of
 robosuite's 35; they span the same support polygon."""
+
+
+ARM_COLLIDER_TASKS = ("Wipe",)
+"""Tasks whose scenes get arm-link colliders. robosuite's Wipe gives -10 and terminates on any
+contact of an arm-link collider (check_contact(robot_model)); Lift and Door never read arm
+contacts, so their arms stay collider-free (fewer MJX contact pairs)."""
+
+ARM_FIT_PERCENTILE = 95.0
+"""Capsule radius: this percentile of the link's collision-geometry points' distance to the
+capsule segment; box: the central 95 % of the points along each axis (a high percentile, not the
+maximum, so that a few protruding vertices of an elbow or a flange do not bloat the whole link)."""
+
+ARM_SPHERE_HALF_LENGTH = 1e-3
+"""A fitted capsule shorter than this (half-length, m) is written as a sphere."""
+
+ARM_PROTRUSION_DIRECTIONS = 2000
+"""Directions (Fibonacci sphere) along which a fitted collider's protrusion beyond robosuite's
+geometry is measured (`protrusion`)."""
+
+ARM_NOISE_SAMPLES = 256
+ARM_NOISE_SEED = 0
+"""Initial arm poses checked for arm-table clearance besides the nominal one: robosuite's reset
+noise (Gaussian, std initialization_noise["magnitude"], 0.02 rad) drawn with this seed. A link
+whose collider touches the table in any of them gets no collider (it would end every episode)."""
+
+PRIMITIVE_POINTS = 24
+"""Points per circle / edge when a primitive geom is turned into surface points: robosuite's
+primitive link colliders (Sawyer's spheres and cylinders) for the fit, and the fitted colliders
+for their clearance to the table."""
 
 
 def _log(msg: str) -> None:
@@ -222,6 +256,282 @@ def _quat_mat(quat) -> np.ndarray:
     return rot.reshape(3, 3)
 
 
+def _fibonacci_sphere(n: int) -> np.ndarray:
+    """[n, 3] nearly uniform unit vectors (deterministic)."""
+    i = np.arange(n) + 0.5
+    z = 1.0 - 2.0 * i / n
+    phi = np.pi * (1.0 + 5.0 ** 0.5) * i
+    rho = np.sqrt(1.0 - z * z)
+    return np.stack([rho * np.cos(phi), rho * np.sin(phi), z], -1)
+
+
+def _primitive_surface(gtype: int, size: np.ndarray) -> np.ndarray:
+    """[P, 3] points on the surface of a primitive geom, in the geom frame."""
+    import mujoco
+
+    k = PRIMITIVE_POINTS
+    g = mujoco.mjtGeom
+    if gtype == g.mjGEOM_SPHERE:
+        return size[0] * _fibonacci_sphere(k * k)
+    if gtype == g.mjGEOM_ELLIPSOID:
+        return size[:3] * _fibonacci_sphere(k * k)
+    if gtype == g.mjGEOM_CAPSULE:
+        u = size[0] * _fibonacci_sphere(k * k)
+        u[:, 2] += np.where(u[:, 2] >= 0, size[1], -size[1])
+        ang = 2 * np.pi * np.arange(k) / k
+        side = [np.stack([size[0] * np.cos(ang), size[0] * np.sin(ang), np.full(k, z)], -1)
+                for z in np.linspace(-size[1], size[1], k)]
+        return np.concatenate([u] + side)
+    if gtype == g.mjGEOM_CYLINDER:
+        ang = 2 * np.pi * np.arange(k) / k
+        ring = np.stack([np.cos(ang), np.sin(ang)], -1)
+        side = [np.column_stack([size[0] * ring, np.full(k, z)])
+                for z in np.linspace(-size[1], size[1], k)]
+        caps = [np.column_stack([f * size[0] * ring, np.full(k, z)])
+                for z in (-size[1], size[1]) for f in np.linspace(0.0, 1.0, k // 2, endpoint=False)]
+        return np.concatenate(side + caps)
+    if gtype == g.mjGEOM_BOX:
+        t = np.linspace(-1.0, 1.0, k)
+        a, b = [x.ravel() for x in np.meshgrid(t, t)]
+        faces = []
+        for ax in range(3):
+            o = [i for i in range(3) if i != ax]
+            for sgn in (-1.0, 1.0):
+                f = np.zeros((len(a), 3))
+                f[:, ax], f[:, o[0]], f[:, o[1]] = sgn, a, b
+                faces.append(f)
+        return np.concatenate(faces) * size[:3]
+    raise ValueError(f"exporter: cannot sample geom type {gtype} for an arm collider")
+
+
+def link_points(m, geoms: list[int]) -> np.ndarray:
+    """[P, 3] points of robosuite's collision geoms of one body, in the body frame.
+
+    Meshes give their vertices (MuJoCo's mesh frame, moved by the geom's pose); primitives give
+    surface samples (_primitive_surface).
+    """
+    import mujoco
+
+    out = []
+    for g in geoms:
+        if m.geom_type[g] == mujoco.mjtGeom.mjGEOM_MESH:
+            mid = m.geom_dataid[g]
+            local = m.mesh_vert[m.mesh_vertadr[mid]:m.mesh_vertadr[mid] + m.mesh_vertnum[mid]]
+        else:
+            local = _primitive_surface(int(m.geom_type[g]), m.geom_size[g])
+        out.append(np.asarray(local, dtype=float) @ _quat_mat(m.geom_quat[g]).T + m.geom_pos[g])
+    return np.concatenate(out)
+
+
+def segment_distance(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """[P] distance of each point [P, 3] to the segment a-b."""
+    ab = b - a
+    den = float(ab @ ab)
+    t = np.clip((points - a) @ ab / den, 0.0, 1.0) if den > 0 else np.zeros(len(points))
+    return np.linalg.norm(points - (a + t[:, None] * ab), axis=1)
+
+
+def _principal_axes(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(mean [3], axes [3, 3] as rows): principal axes of the points, signs fixed, right-handed."""
+    c = points.mean(0)
+    axes = np.linalg.svd(points - c, full_matrices=False)[2]
+    for i in range(3):  # SVD's signs are arbitrary: make each axis' largest component positive
+        axes[i] *= 1.0 if axes[i][np.argmax(np.abs(axes[i]))] > 0 else -1.0
+    if np.linalg.det(axes) < 0:
+        axes[2] *= -1.0
+    return c, axes
+
+
+def fit_capsule(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+    """Capsule (segment end points a, b and radius) around a link's points [P, 3].
+
+    The axis is the points' principal axis through their mean; the radius is the
+    ARM_FIT_PERCENTILE-th percentile of the distance to the axis, then to the segment; the
+    segment spans the points' extent along the axis minus one radius at each end (the caps
+    close it). Three refinements of radius and segment; a segment shorter than zero becomes the
+    midpoint (a sphere).
+    """
+    c, axes = _principal_axes(points)
+    axis = axes[0]
+    t = (points - c) @ axis
+    r = float(np.percentile(np.linalg.norm((points - c) - np.outer(t, axis), axis=1),
+                            ARM_FIT_PERCENTILE))
+    for _ in range(3):
+        lo, hi = t.min() + r, t.max() - r
+        if hi < lo:
+            lo = hi = 0.5 * (t.min() + t.max())
+        a, b = c + lo * axis, c + hi * axis
+        r = float(np.percentile(segment_distance(points, a, b), ARM_FIT_PERCENTILE))
+    return a, b, r
+
+
+def fit_box(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Oriented box (centre [3], axes [3, 3] as rows, half sizes [3]) around points [P, 3].
+
+    Principal axes; along each, the central ARM_FIT_PERCENTILE % of the points' extent
+    (2.5 % cut at each end for 95).
+    """
+    c, axes = _principal_axes(points)
+    local = (points - c) @ axes.T
+    cut = 0.5 * (100.0 - ARM_FIT_PERCENTILE)
+    lo, hi = np.percentile(local, cut, axis=0), np.percentile(local, 100.0 - cut, axis=0)
+    return c + 0.5 * (lo + hi) @ axes, axes, 0.5 * (hi - lo)
+
+
+def protrusion(points: np.ndarray, support) -> float:
+    """How far a convex collider sticks out of the points' convex hull (m): the largest excess of
+    its support function over the points' along ARM_PROTRUSION_DIRECTIONS directions."""
+    u = _fibonacci_sphere(ARM_PROTRUSION_DIRECTIONS)
+    return float(np.max(support(u) - (points @ u.T).max(0)))
+
+
+def arm_collider_specs(env, m) -> list[dict[str, Any]]:
+    """One collider per moving arm body that has robosuite collision geoms (robot_model.contact_geoms).
+
+    The collider is the capsule (fit_capsule; a sphere if shorter than ARM_SPHERE_HALF_LENGTH)
+    or, where that sticks out further beyond robosuite's geometry, the box (fit_box): flat links
+    such as wrist flanges are discs, which any capsule overfills by half their diameter.
+    Bodies welded to the world (the robot base) are skipped: MuJoCo never collides two geoms
+    welded to the same body, and the table is welded to the world too.
+    """
+    import mujoco
+
+    by_body: dict[int, list[int]] = {}
+    for name in env.robots[0].robot_model.contact_geoms:
+        g = _id(m, mujoco.mjtObj.mjOBJ_GEOM, name)
+        by_body.setdefault(int(m.geom_bodyid[g]), []).append(g)
+    specs = []
+    for body, geoms in sorted(by_body.items()):
+        if m.body_weldid[body] == 0:
+            continue
+        pts = link_points(m, geoms)
+        a, b, r = fit_capsule(pts)
+        # micrometre text: the scene must not depend on the last bits of the SVD's LAPACK
+        a, b, r = np.round(a, 6), np.round(b, 6), round(r, 6)
+        half_len = 0.5 * float(np.linalg.norm(b - a))
+        if half_len < ARM_SPHERE_HALF_LENGTH:
+            a = b = np.round(0.5 * (a + b), 6)
+            half_len = 0.0
+        centre, axes, half = fit_box(pts)
+        quat = np.zeros(4)
+        mujoco.mju_mat2Quat(quat, axes.T.ravel())  # box frame: columns = principal axes
+        quat = np.round(quat * np.sign(quat[np.argmax(np.abs(quat))]), 9)
+        centre, half = np.round(centre, 6), np.round(half, 6)
+        axes = _quat_mat(quat).T  # the rounded frame, rows = axes
+        p_cap = protrusion(pts, lambda u: np.maximum(a @ u.T, b @ u.T) + r)
+        p_box = protrusion(pts, lambda u: centre @ u.T + np.abs(u @ axes.T) @ half)
+        bname = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, body)
+        sp: dict[str, Any] = {
+            "name": bname + "_collider", "body": bname,
+            "source_geoms": [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g) for g in geoms],
+            "fit_points": int(len(pts)),
+            "protrusion_capsule": p_cap, "protrusion_box": p_box}
+        if p_box < p_cap:
+            out = np.clip(np.abs((pts - centre) @ axes.T) - half, 0.0, None)
+            d = np.linalg.norm(out, axis=1)  # distance to the box (0 inside)
+            sp.update(type="box", pos=centre, quat=quat, size=half, radius=None,
+                      half_length=None, protrusion=p_box)
+        else:
+            d = segment_distance(pts, a, b) - r
+            sp.update(type="sphere" if half_len == 0.0 else "capsule", a=a, b=b, radius=r,
+                      half_length=half_len, size=None, protrusion=p_cap)
+        sp["fit_within"] = float(np.mean(d <= 1e-9))
+        sp["fit_within_1cm"] = float(np.mean(d <= 0.01))
+        specs.append(sp)
+    return specs
+
+
+def _add_arm_colliders(root: ET.Element, specs: list[dict[str, Any]]) -> None:
+    """Appends the arm colliders to their bodies (right after the body's inertial)."""
+    bodies = {b.get("name"): b for b in root.find("worldbody").iter("body")}
+    ct, ca = ROLE_BITS["arm"]
+    for sp in specs:
+        attrs = {"name": sp["name"], "type": sp["type"], "group": "0"}
+        if sp["type"] == "capsule":
+            attrs.update(fromto=_fmt(np.concatenate([sp["a"], sp["b"]])), size=_fmt([sp["radius"]]))
+        elif sp["type"] == "sphere":
+            attrs.update(pos=_fmt(sp["a"]), size=_fmt([sp["radius"]]))
+        else:
+            attrs.update(pos=_fmt(sp["pos"]), quat=_fmt(sp["quat"]), size=_fmt(sp["size"]))
+        attrs.update(contype=str(ct), conaffinity=str(ca), rgba="0.6 0.6 0.65 1")
+        bodies[sp["body"]].insert(1, ET.Element("geom", attrs))
+
+
+def candidate_pairs(m) -> list[tuple[int, int]]:
+    """Geom pairs MuJoCo's broadphase may collide: contype/conaffinity, weld and parent filters,
+    <exclude>s, plus explicit <pair>s (the list mjx's collision_driver.geom_pairs compiles)."""
+    import mujoco
+
+    excl = set()
+    for sig in m.exclude_signature:
+        b1, b2 = int(sig) >> 16, int(sig) & 0xFFFF
+        excl |= {(b1, b2), (b2, b1)}
+    weld, parent = m.body_weldid, m.body_parentid
+    filterparent = not (m.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_FILTERPARENT)
+    out = []
+    for i in range(m.ngeom):
+        for j in range(i + 1, m.ngeom):
+            if not ((m.geom_contype[i] & m.geom_conaffinity[j])
+                    or (m.geom_contype[j] & m.geom_conaffinity[i])):
+                continue
+            b1, b2 = int(m.geom_bodyid[i]), int(m.geom_bodyid[j])
+            w1, w2 = int(weld[b1]), int(weld[b2])
+            if w1 == w2:
+                continue
+            if filterparent and w1 != 0 and w2 != 0 and (w1 == weld[parent[w2]]
+                                                         or w2 == weld[parent[w1]]):
+                continue
+            if (b1, b2) in excl:
+                continue
+            out.append((i, j))
+    out += [tuple(sorted((int(a), int(b)))) for a, b in zip(m.pair_geom1, m.pair_geom2)]
+    return sorted(set(out))
+
+
+def box_signed_distance(points: np.ndarray, centre: np.ndarray, rot: np.ndarray,
+                        half: np.ndarray) -> np.ndarray:
+    """[P] signed distance of world points [P, 3] to a box (rot [3, 3]: columns = box axes)."""
+    q = np.abs((points - centre) @ rot) - half
+    outside = np.linalg.norm(np.clip(q, 0.0, None), axis=1)
+    return np.where(np.all(q <= 0.0, axis=1), np.max(q, axis=1), outside)
+
+
+def arm_table_clearance(m, init_qpos: np.ndarray, arm_qpos: list[int], geoms: list[int],
+                        noise_std: float) -> tuple[np.ndarray, np.ndarray]:
+    """Distance of each arm collider to the table in the initial pose and under reset noise.
+
+    The distance is that of the collider's surface samples (_primitive_surface) to the table
+    box, exact per point (mujoco 3.3's mj_geomDistance returns 0 for some well separated,
+    nearly parallel box pairs).
+
+    Returns:
+      [K] nominal distances, [K] smallest distances over ARM_NOISE_SAMPLES noisy poses (m).
+    """
+    import mujoco
+
+    table = _id(m, mujoco.mjtObj.mjOBJ_GEOM, "table_collision")
+    if m.geom_type[table] != mujoco.mjtGeom.mjGEOM_BOX:
+        raise ValueError("exporter: the table collider is not a box")
+    local = [_primitive_surface(int(m.geom_type[g]), m.geom_size[g]) for g in geoms]
+    d = mujoco.MjData(m)
+    rng = np.random.default_rng(ARM_NOISE_SEED)
+    noise = rng.standard_normal((ARM_NOISE_SAMPLES, len(arm_qpos))) * noise_std
+    dist = []
+    for dq in np.concatenate([np.zeros((1, len(arm_qpos))), noise]):
+        d.qpos[:] = init_qpos
+        d.qpos[arm_qpos] += dq
+        mujoco.mj_kinematics(m, d)
+        t_rot = d.geom_xmat[table].reshape(3, 3)
+        row = []
+        for g, pts in zip(geoms, local):
+            world = pts @ d.geom_xmat[g].reshape(3, 3).T + d.geom_xpos[g]
+            row.append(box_signed_distance(world, d.geom_xpos[table], t_rot,
+                                           m.geom_size[table]).min())
+        dist.append(row)
+    dist = np.asarray(dist)
+    return dist[0], dist.min(0)
+
+
 def rewrite_xml(xml: str, m1, roles: dict[str, tuple[str, str | None]], task: str,
                 body_pose: dict[str, tuple[np.ndarray, np.ndarray]]) -> ET.Element:
     """Rewrites robosuite's MJCF text into the MJX scene (see the module docstring).
@@ -311,6 +621,51 @@ def rewrite_xml(xml: str, m1, roles: dict[str, tuple[str, str | None]], task: st
     return root
 
 
+def _check_arm_colliders(root: ET.Element, m2, qpos0: np.ndarray, arm_joints: list[str],
+                         specs: list[dict[str, Any]], robot0, m_rs) -> dict[str, Any]:
+    """Drops arm colliders that touch the table in the initial pose or under reset noise.
+
+    Removes them from `root` (m2 stays valid for the rest: geoms change no joint address) and
+    returns the manifest's `arm_colliders` block.
+    """
+    import mujoco
+
+    noise = robot0.initialization_noise or {}
+    if noise.get("type", "gaussian") != "gaussian":
+        raise ValueError(f"exporter: robosuite init noise type {noise.get('type')} not supported")
+    std = float(noise.get("magnitude") or 0.0)
+    adr = [int(m2.jnt_qposadr[_id(m2, mujoco.mjtObj.mjOBJ_JOINT, j)]) for j in arm_joints]
+    gids = [_id(m2, mujoco.mjtObj.mjOBJ_GEOM, sp["name"]) for sp in specs]
+    nominal, worst = arm_table_clearance(m2, qpos0, adr, gids, std)
+    geoms, excluded = {}, {}
+    bodies = {b.get("name"): b for b in root.find("worldbody").iter("body")}
+    for sp, d0, dmin in zip(specs, nominal, worst):
+        info = {k: sp[k] for k in ("body", "type", "source_geoms", "radius", "half_length",
+                                   "fit_points", "fit_within", "fit_within_1cm", "protrusion",
+                                   "protrusion_capsule", "protrusion_box")}
+        if sp["size"] is not None:
+            info["size"] = [float(v) for v in sp["size"]]
+        info.update(table_clearance=float(d0), table_clearance_noise_min=float(dmin))
+        if dmin <= 0.0:
+            body = bodies[sp["body"]]
+            body.remove(next(g for g in body.findall("geom") if g.get("name") == sp["name"]))
+            excluded[sp["name"]] = info
+            _log(f"  arm collider {sp['name']} touches the table at reset (clearance "
+                 f"{dmin:.4f} m): dropped")
+        else:
+            geoms[sp["name"]] = info
+    welded = [g for g in robot0.robot_model.contact_geoms
+              if m_rs.body_weldid[m_rs.geom_bodyid[_id(m_rs, mujoco.mjtObj.mjOBJ_GEOM, g)]] == 0]
+    return {"role": "arm", "geoms": geoms, "excluded": excluded,
+            "static_source_geoms": welded,
+            "fit": {"percentile": ARM_FIT_PERCENTILE,
+                    "sphere_below_half_length": ARM_SPHERE_HALF_LENGTH,
+                    "protrusion_directions": ARM_PROTRUSION_DIRECTIONS,
+                    "primitive_points": PRIMITIVE_POINTS},
+            "reset_noise": {"type": "gaussian", "std": std, "samples": ARM_NOISE_SAMPLES,
+                            "seed": ARM_NOISE_SEED}}
+
+
 def gripper_action_map(gripper, m, act_names: list[str]) -> dict[str, Any]:
     """robosuite's gripper action convention, read off the gripper's own format_action.
 
@@ -360,6 +715,8 @@ def export_scene(robot: str, task: str, variant: str | None, out: str) -> dict[s
     m_rs = env.sim.model._model  # robosuite's compiled model (after its reset)
     roles = _roles(env, task, variant, m_rs)
     root = rewrite_xml(xml, m_rs, roles, task, body_pose)
+    arm_specs = arm_collider_specs(env, m_rs) if task in ARM_COLLIDER_TASKS else []
+    _add_arm_colliders(root, arm_specs)
     m2 = mujoco.MjModel.from_xml_string(ET.tostring(root, encoding="unicode"))
 
     # 4) Initial state: robosuite's init_qpos for arm and gripper, objects at the nominal reset.
@@ -393,6 +750,9 @@ def export_scene(robot: str, task: str, variant: str | None, out: str) -> dict[s
             "mass": float(m2.body_mass[_id(m2, mujoco.mjtObj.mjOBJ_BODY, obj_body)]),
             "init_pos": [float(v) for v in free[:3]], "init_quat": [float(v) for v in free[3:]],
         }
+    arm_entry: dict[str, Any] | None = None
+    if task in ARM_COLLIDER_TASKS:
+        arm_entry = _check_arm_colliders(root, m2, qpos0, arm_joints, arm_specs, robot0, m_rs)
     keyframe = ET.SubElement(root, "keyframe")
     ET.SubElement(keyframe, "key", {"name": "init", "qpos": _fmt(qpos0)})
     ET.indent(root, space="  ")
@@ -439,7 +799,9 @@ def export_scene(robot: str, task: str, variant: str | None, out: str) -> dict[s
                       "right": [g for g in ig["right_fingerpad"] if g in kept]},
         "finger_geoms": {"left": [g for g in dict.fromkeys(ig["left_finger"]) if g in kept],
                          "right": [g for g in dict.fromkeys(ig["right_finger"]) if g in kept]},
-        "collision_geoms": {g: r for g, (r, _) in sorted(roles.items())},
+        "collision_geoms": dict(sorted(
+            [(g, r) for g, (r, _) in roles.items()]
+            + [(g, "arm") for g in (arm_entry["geoms"] if arm_entry else {})])),
         "converted_geoms": {g: c for g, (_, c) in sorted(roles.items()) if c},
         "table_top_z": float(d3.site_xpos[table_top][2]),
         "table_top_site": "table_top",
@@ -457,6 +819,13 @@ def export_scene(robot: str, task: str, variant: str | None, out: str) -> dict[s
         "robosuite_colliding_geoms": int(np.sum((m_rs.geom_contype | m_rs.geom_conaffinity) > 0)),
         "colliding_geoms": int(np.sum((m3.geom_contype | m3.geom_conaffinity) > 0)),
     }
+    if arm_entry is not None:
+        pairs = candidate_pairs(m3)
+        arm_ids = {_id(m3, mujoco.mjtObj.mjOBJ_GEOM, g) for g in arm_entry["geoms"]}
+        arm_entry["contact_pairs"] = len(pairs)
+        arm_entry["contact_pairs_without_arm"] = sum(
+            1 for i, j in pairs if i not in arm_ids and j not in arm_ids)
+        entry["arm_colliders"] = arm_entry
     if task == "Door":
         p = env.door.naming_prefix
         entry["door"] = {
@@ -483,7 +852,10 @@ def export_scene(robot: str, task: str, variant: str | None, out: str) -> dict[s
         }
     env.close()
     _log(f"exported {name}: nq={m3.nq} nv={m3.nv} nu={m3.nu} colliders "
-         f"{entry['robosuite_colliding_geoms']} -> {entry['colliding_geoms']}")
+         f"{entry['robosuite_colliding_geoms']} -> {entry['colliding_geoms']}"
+         + (f", arm colliders {len(arm_entry['geoms'])} (excluded {len(arm_entry['excluded'])}),"
+            f" contact pairs {arm_entry['contact_pairs_without_arm']} -> "
+            f"{arm_entry['contact_pairs']}" if arm_entry else ""))
     return entry
 
 

@@ -108,8 +108,11 @@ def _mass(m: mujoco.MjModel, bodies: list[int]) -> float:
 
 
 def _first_geom_size(m: mujoco.MjModel, body: int) -> np.ndarray:
+    # The exporter's Wipe-only arm colliders ("*_collider") are skipped, so that a robot's
+    # context is the same in every task.
     for g in range(m.ngeom):
-        if m.geom_bodyid[g] == body:
+        name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g) or ""
+        if m.geom_bodyid[g] == body and not name.endswith("_collider"):
             return np.array(m.geom_size[g], np.float64)
     return np.zeros(3)
 

@@ -37,6 +37,10 @@ def summarize(acc: dict[str, Any], n_iterations: int) -> dict[str, float]:
         n = acc.get(f"episodes/{task}", 0.0)
         if n > 0:
             out[f"train/success/{task}"] = acc[f"success_sum/{task}"] / n
+        for robot in layout.ROBOTS:
+            n = acc.get(f"episodes/{robot}_{task}", 0.0)
+            if n > 0:
+                out[f"train/success/{robot}_{task}"] = acc[f"success_sum/{robot}_{task}"] / n
     for k, v in acc.items():
         if k.startswith("episodes") or "_sum" in k:
             continue

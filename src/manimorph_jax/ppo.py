@@ -223,7 +223,7 @@ def rollout(
     (env_state, episode), (traj, finished, env_means) = jax.lax.scan(
         step, (env_state, episode), keys
     )
-    metrics = _episode_metrics(finished, traj.obs.task_id)
+    metrics = _episode_metrics(finished, traj.obs.task_id, traj.obs.robot_id)
     metrics.update({_metric_name(k): jnp.mean(v) for k, v in env_means.items()})
     return env_state, episode, traj, metrics
 
@@ -240,8 +240,12 @@ def _metric_name(key: str) -> str:
     return key if "/" in key else f"env/{key}"
 
 
-def _episode_metrics(finished: dict[str, jax.Array], task_id: jax.Array) -> dict[str, jax.Array]:
-    """Sums and counts over episodes that ended ([T, B] inputs): divided on the host."""
+def _episode_metrics(finished: dict[str, jax.Array], task_id: jax.Array,
+                     robot_id: jax.Array) -> dict[str, jax.Array]:
+    """Sums and counts over episodes that ended ([T, B] inputs): divided on the host.
+
+    Per task ("episodes/<task>") and per robot x task ("episodes/<Robot>_<task>").
+    """
     end = finished["end"]
     out = {
         "episodes": end.sum(),
@@ -253,6 +257,10 @@ def _episode_metrics(finished: dict[str, jax.Array], task_id: jax.Array) -> dict
         mask = end * (task_id == i)
         out[f"episodes/{task}"] = mask.sum()
         out[f"success_sum/{task}"] = (finished["success"] * mask).sum()
+        for j, robot in enumerate(layout.ROBOTS):
+            m = mask * (robot_id == j)
+            out[f"episodes/{robot}_{task}"] = m.sum()
+            out[f"success_sum/{robot}_{task}"] = (finished["success"] * m).sum()
     return out
 
 
