@@ -1,6 +1,8 @@
 # manimorph_jax: every target bootstraps the environment it needs.
 #   make train [EXP=smoke] [ARGS="--ppo.num-envs 64"] [RESUME=runs/<exp>/<run>] [DEVICES=all|N]
 #   make test
+#   make export CKPT=runs/<exp>/<run> [OUT=policy.pt] [GROUP=Robot:task:control]
+#   make robosuite-eval [POLICY=policy.pt] [EPISODES=20] [ARGS="--seed 1 --stochastic"]
 SHELL := /bin/bash
 PYTHON ?= python3
 ROBOSUITE_PYTHON ?= python3.11
@@ -14,6 +16,11 @@ RESUME ?=
 # DEVICES=all (every visible GPU, the default) or a count: the worlds are sharded over them.
 DEVICES ?=
 ROBOTS ?=
+CKPT ?=
+OUT ?= policy.pt
+GROUP ?=
+POLICY ?= policy.pt
+EPISODES ?= 20
 TASKS ?=
 # A persistent XLA cache outside the repo makes repeated runs on one machine cheap.
 export JAX_COMPILATION_CACHE_DIR ?= $(HOME)/.cache/manimorph_jax/jax
@@ -23,18 +30,20 @@ export PYTHONUNBUFFERED := 1
 # arm's mjx.step: 10-20 s without it, about 3 ms with); newer jaxlib rejects the flag. The entry
 # points add it themselves where it exists (manimorph_jax/xla_env.py).
 
-.PHONY: help venv venv-robosuite test train assets bench-physics bench-env bench-nets bench-train clean
+.PHONY: help venv venv-robosuite test train export robosuite-eval assets bench-physics bench-env bench-nets bench-train clean
 
 help:
 	@echo "make train EXP=<name> [ARGS=...] [RESUME=<run dir>] [DEVICES=all|N]  train (default EXP=smoke, CPU-sized)"
 	@echo "make test                                            run the test suite (CPU)"
+	@echo "make export CKPT=<run dir> [OUT=policy.pt] [GROUP=R:T:C]   Torch export (docs/EXPORT.md)"
+	@echo "make robosuite-eval [POLICY=policy.pt] [EPISODES=20]      success rate in robosuite itself"
 	@echo "make assets [ROBOTS=...] [TASKS=...]                 re-export robosuite scenes into assets/"
 	@echo "make bench-physics | bench-env | bench-nets | bench-train   GPU benchmarks (BENCHMARKS.md)"
 
 $(VENV)/.stamp: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(VENV)/bin/pip install -q --upgrade pip
-	$(VENV)/bin/pip install -q -e ".[dev]"
+	$(VENV)/bin/pip install -q -e ".[dev,export]"
 	touch $@
 
 $(RS_VENV)/.stamp: tools/requirements-robosuite.txt
@@ -60,6 +69,15 @@ test: $(VENV)/.stamp $(RS_VENV)/.stamp
 train: $(VENV)/.stamp
 	$(PY) -m manimorph_jax.train $(if $(RESUME),--resume $(RESUME),--exp $(EXP)) \
 	  $(if $(DEVICES),--run.num-devices $(if $(filter all,$(DEVICES)),0,$(DEVICES))) $(ARGS)
+
+# A checkpoint -> policy.pt (torch.export program), policy.state_dict.pt, policy.json.
+export: $(VENV)/.stamp
+	@if [ -z "$(CKPT)" ]; then echo "make export: give CKPT=runs/<exp>/<run> (or <run>/checkpoints/<step>)"; exit 2; fi
+	$(PY) -m manimorph_jax.export --ckpt $(CKPT) --out $(OUT) $(if $(GROUP),--group $(GROUP))
+
+# The exported policy in robosuite itself (robosuite venv + CPU torch, no jax).
+robosuite-eval: $(RS_VENV)/.stamp
+	$(RS_PY) examples/robosuite_adapter.py --policy $(POLICY) --episodes $(EPISODES) $(ARGS)
 
 assets: $(RS_VENV)/.stamp
 	$(RS_PY) tools/export_assets.py $(if $(ROBOTS),--robots $(ROBOTS)) $(if $(TASKS),--tasks $(TASKS)) --out assets
