@@ -41,6 +41,7 @@ def summarize(acc: dict[str, Any], n_iterations: int) -> dict[str, float]:
             n = acc.get(f"episodes/{robot}_{task}", 0.0)
             if n > 0:
                 out[f"train/success/{robot}_{task}"] = acc[f"success_sum/{robot}_{task}"] / n
+                out[f"train/return/{robot}_{task}"] = acc[f"return_sum/{robot}_{task}"] / n
     for k, v in acc.items():
         if k.startswith("episodes") or "_sum" in k:
             continue

@@ -261,6 +261,7 @@ def _episode_metrics(finished: dict[str, jax.Array], task_id: jax.Array,
             m = mask * (robot_id == j)
             out[f"episodes/{robot}_{task}"] = m.sum()
             out[f"success_sum/{robot}_{task}"] = (finished["success"] * m).sum()
+            out[f"return_sum/{robot}_{task}"] = (finished["ret"] * m).sum()
     return out
 
 
