@@ -66,7 +66,7 @@ venv-robosuite: $(RS_VENV)/.stamp
 
 # Two pytest workers (the suite is bound by single-threaded XLA compiles); whole files per
 # worker so that module fixtures still compile once. PYTEST_ARGS="-k ..." narrows it.
-PYTEST_ARGS ?= -n 2 --dist loadfile
+PYTEST_ARGS ?= -n 2 --dist loadfile --durations=15
 # pytest's exit code 5 (no tests collected) must fail, not pass silently.
 test: $(VENV)/.stamp $(RS_VENV)/.stamp gl-libs
 	@start=$$(date +%s); \

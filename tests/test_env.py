@@ -341,6 +341,19 @@ def test_reaching_trajectory_matches_robosuite():
     qa = np.array([m.jnt_qposadr[j] for j in jid])
     va = np.array([m.jnt_dofadr[j] for j in jid])
     s = e.reset(jax.random.PRNGKey(0))
+    # The reset drew this world's own cube (robosuite re-samples it at every reset): it rests on
+    # the table by its own half height, and the object node's context carries its size and mass.
+    from manimorph_jax.graph import CTX_OBJ_COLS
+    from manimorph_jax.tasks import common
+
+    g, b, a = e.task.idx.obj_geoms[0], e.task.idx.obj_body, e.task.idx.obj_qpos
+    size = np.asarray(s.info["model"]["geom_size"][g])
+    assert np.all((size >= 0.020) & (size <= 0.022)) and not np.allclose(size, scene.mj_model.geom_size[g])
+    np.testing.assert_allclose(float(s.data.qpos[a + 2]), e.task.idx.table_top_z + 0.01 + size[2], atol=1e-6)
+    ctx = np.asarray(s.obs.context[e.graph.object_node, CTX_OBJ_COLS])
+    k = len(common.OBJECT_KINDS)
+    np.testing.assert_allclose(ctx[k:k + 3], size, rtol=1e-6)
+    np.testing.assert_allclose(ctx[k + 3], float(s.info["model"]["body_mass"][b]), rtol=1e-6)
     d = s.data.replace(qpos=s.data.qpos.at[qa].set(z["traj_osc_qpos0"]),
                        qvel=s.data.qvel.at[va].set(z["traj_osc_qvel0"]))
     d = mjx.forward(e.mjx_model, d)
@@ -355,10 +368,11 @@ def test_reaching_trajectory_matches_robosuite():
         return scratch.site_xpos[e.arm.eef_site].copy()
 
     eef = [eef_now(s)]
-    for a in z["traj_osc_actions"]:
-        s = step(s, e.native_to_padded(jnp.asarray(a, jnp.float32)))
+    for act in z["traj_osc_actions"]:
+        s = step(s, e.native_to_padded(jnp.asarray(act, jnp.float32)))
         assert not bool(s.truncation) and not bool(s.done)
         eef.append(eef_now(s))
+    np.testing.assert_array_equal(np.asarray(s.info["model"]["geom_size"][g]), size)  # kept in-episode
     err = np.linalg.norm(np.array(eef) - z["traj_osc_eef"], axis=1)
     travel = np.linalg.norm(z["traj_osc_eef"][-1] - z["traj_osc_eef"][0])
     print(f"reaching: robosuite travel {travel * 100:.1f} cm, max deviation {err.max() * 1000:.2f} mm")

@@ -578,32 +578,26 @@ def test_interface_and_bad_input():
 
 
 def test_env_resamples_model_per_world():
-    """Env.reset draws each world's own cube size (Lift) or door pose (Door), as robosuite does at
-    every reset; the world's model then drives its reset placement and its object context."""
+    """Env.sample_model draws each world's own cube size (Lift) or door pose (Door), as robosuite
+    does at every reset (cheap: no simulation; the reset that uses them is checked on a real
+    scene in test_env.py's reaching test and, per world, on the toy env there)."""
     from manimorph_jax import env as env_lib
-    from manimorph_jax.graph import CTX_OBJ_COLS
 
     keys = jax.random.split(jax.random.PRNGKey(4), 16)
     lift = env_lib.make_env("IIWA", "lift")
-    s = jax.jit(jax.vmap(lift.reset))(keys)
+    assert lift.model_fields == ("geom_size", "geom_rbound", "body_mass", "body_inertia")
+    f = jax.jit(jax.vmap(lift.sample_model))(keys)
     g, b = lift.task.idx.obj_geoms[0], lift.task.idx.obj_body
-    size = np.asarray(s.info["model"]["geom_size"][:, g])
+    size = np.asarray(f["geom_size"][:, g])
     assert size.shape == (16, 3) and np.all((size >= 0.020) & (size <= 0.022))
     assert np.ptp(size[:, 0]) > 5e-4, "sizes should differ between worlds"
     m0 = lift.scene.mj_model
     density0 = m0.body_mass[b] / np.prod(2 * m0.geom_size[g])
-    mass = np.asarray(s.info["model"]["body_mass"][:, b])
+    mass = np.asarray(f["body_mass"][:, b])
     np.testing.assert_allclose(mass / np.prod(2 * size, axis=1), density0, rtol=1e-5)
-    a = lift.task.idx.obj_qpos
-    np.testing.assert_allclose(np.asarray(s.data.qpos[:, a + 2]), 0.81 + size[:, 2], atol=1e-6)
-    ctx = np.asarray(s.obs.context[:, lift.graph.object_node, CTX_OBJ_COLS])
-    obj_ctx = np.asarray(lift.task.object_context(lift.scene))
-    k = len(common.OBJECT_KINDS)
-    np.testing.assert_allclose(ctx[:, k:k + 3], size, rtol=1e-6)
-    np.testing.assert_allclose(ctx[:, k + 3], mass, rtol=1e-6)
-    np.testing.assert_array_equal(ctx[:, :k], np.broadcast_to(obj_ctx[:k], (16, k)))
+    others = np.delete(np.asarray(f["body_mass"]), b, axis=1)
+    np.testing.assert_allclose(others, np.broadcast_to(np.delete(m0.body_mass, b), others.shape), rtol=1e-6)
 
-    # Door: the same mechanism with the door root's pose (the reset itself is the Lift's code path).
     door = env_lib.make_env("IIWA", "door")
     assert door.model_fields == ("body_pos", "body_quat")
     f = jax.vmap(door.sample_model)(keys)
