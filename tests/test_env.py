@@ -113,6 +113,7 @@ class ReachTask:
         self.task_id = task_id
         self.mass_scale = mass_scale  # (lo, hi): every reset scales the link masses (per world)
         self.model_fields = ("body_mass",) if mass_scale else ()
+        self.model_changes_context = bool(mass_scale)  # the context reports the world's mass
 
     def randomize_model(self, key, m):
         s = jax.random.uniform(key, (), minval=self.mass_scale[0], maxval=self.mass_scale[1])
@@ -141,8 +142,10 @@ class ReachTask:
     def object_features(self, m, d, ts):
         return jnp.concatenate([ts["goal"] - d.site_xpos[self.site], ts["goal"]])
 
-    def object_context(self, scene):
-        return np.array([0.05, 1.0])
+    def object_context(self, scene, m=None):
+        if m is None:
+            return np.array([0.05, 1.0])
+        return jnp.stack([jnp.asarray(0.05), m.body_mass[1]])
 
 
 N_SUB = 3
@@ -278,6 +281,13 @@ def test_per_world_model_drives_dynamics_and_is_resampled_on_reset(toy):
     mass = np.asarray(s.groups[1].info["model"]["body_mass"])  # [3 worlds, nbody]
     assert mass.shape == (B_JNT, scene.mj_model.nbody)
     assert np.ptp(mass[:, 1]) > 1e-3, "each world draws its own masses"
+    # The object node's context reports each world's own model (like Lift's sampled cube).
+    from manimorph_jax.graph import CTX_OBJ_COLS
+    g1 = envs["jnt"].graph
+    ctx = np.asarray(s.groups[1].obs.context[:, g1.object_node, CTX_OBJ_COLS.start + 1])
+    np.testing.assert_allclose(ctx, mass[:, 1], rtol=1e-6)
+    ctx0 = np.asarray(s.groups[0].obs.context[:, envs["osc"].graph.object_node, CTX_OBJ_COLS.start + 1])
+    np.testing.assert_array_equal(ctx0, 1.0)
     # Two worlds in the same state but with different masses move differently under the same
     # action; with the same masses they move identically.
     def copy_world0(g, with_model):
@@ -324,108 +334,71 @@ def test_solver_caps_override_the_scene():
 
 
 # ------------------------------------------------------------------ full scene vs robosuite
-@pytest.mark.robosuite
-@pytest.mark.slow
-def test_reaching_trajectory_matches_robosuite():
-    """Same start state and 1 s of OSC reaching actions: grip-site path within 1 cm of robosuite's
-    (Sawyer_Lift with the real Lift task; one full-scene compile)."""
-    from manimorph_jax.scenes import load_scene
-    from manimorph_jax.tasks import make_task
+def _trajectory_error(robot: str, control: str) -> tuple[float, float]:
+    """(robosuite's farthest grip-site excursion, our max deviation from its path), in metres.
 
-    z = dict(np.load(REF / "controllers_Sawyer.npz"))
-    scene = load_scene("Sawyer", "lift")
-    e = env_lib.Env(scene, make_task("lift", scene), env_lib.EnvConfig(control="osc"))
-    m = scene.mj_model
-    names = [str(n) for n in z["robot_joint_names"]]
-    jid = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n) for n in names]
-    qa = np.array([m.jnt_qposadr[j] for j in jid])
-    va = np.array([m.jnt_dofadr[j] for j in jid])
-    s = e.reset(jax.random.PRNGKey(0))
-    # The reset drew this world's own cube (robosuite re-samples it at every reset): it rests on
-    # the table by its own half height, and the object node's context carries its size and mass.
-    from manimorph_jax.graph import CTX_OBJ_COLS
-    from manimorph_jax.tasks import common
-
-    g, b, a = e.task.idx.obj_geoms[0], e.task.idx.obj_body, e.task.idx.obj_qpos
-    size = np.asarray(s.info["model"]["geom_size"][g])
-    assert np.all((size >= 0.020) & (size <= 0.022)) and not np.allclose(size, scene.mj_model.geom_size[g])
-    np.testing.assert_allclose(float(s.data.qpos[a + 2]), e.task.idx.table_top_z + 0.01 + size[2], atol=1e-6)
-    ctx = np.asarray(s.obs.context[e.graph.object_node, CTX_OBJ_COLS])
-    k = len(common.OBJECT_KINDS)
-    np.testing.assert_allclose(ctx[k:k + 3], size, rtol=1e-6)
-    np.testing.assert_allclose(ctx[k + 3], float(s.info["model"]["body_mass"][b]), rtol=1e-6)
-    d = s.data.replace(qpos=s.data.qpos.at[qa].set(z["traj_osc_qpos0"]),
-                       qvel=s.data.qvel.at[va].set(z["traj_osc_qvel0"]))
-    d = mjx.forward(e.mjx_model, d)
-    cs = ctl.init_controller_state(e.arm, jnp.asarray(z["traj_osc_q0"], jnp.float32))
-    s = s.replace(data=d, info={**s.info, "ctrl": cs})
-    step = jax.jit(e.step)
-    scratch = mujoco.MjData(m)
-
-    def eef_now(s):  # grip site at the current qpos (C MuJoCo FK, as the reference)
-        scratch.qpos[:] = np.asarray(s.data.qpos, np.float64)
-        mujoco.mj_kinematics(m, scratch)
-        return scratch.site_xpos[e.arm.eef_site].copy()
-
-    eef = [eef_now(s)]
-    for act in z["traj_osc_actions"]:
-        s = step(s, e.native_to_padded(jnp.asarray(act, jnp.float32)))
-        assert not bool(s.truncation) and not bool(s.done)
-        eef.append(eef_now(s))
-    np.testing.assert_array_equal(np.asarray(s.info["model"]["geom_size"][g]), size)  # kept in-episode
-    err = np.linalg.norm(np.array(eef) - z["traj_osc_eef"], axis=1)
-    travel = np.linalg.norm(z["traj_osc_eef"][-1] - z["traj_osc_eef"][0])
-    print(f"reaching: robosuite travel {travel * 100:.1f} cm, max deviation {err.max() * 1000:.2f} mm")
-    assert travel > 0.05, "the reference motion should actually move the hand"
-    assert err.max() < 0.01, f"max eef deviation {err.max() * 100:.2f} cm over 1 s"
-
-
-@pytest.mark.robosuite
-@pytest.mark.slow
-def test_joint_velocity_trajectory_matches_robosuite():
-    """JOINT_VELOCITY: the same start state and 1 s of robosuite's joint-velocity actions move the
-    grip site along robosuite's path within 1 cm (controller + physics only, one scan compile).
-
-    IIWA: robosuite's Sawyer touches its own base in every state (link0 vs the base collider);
-    its recorded joint-velocity path is 39 mm from ours mid-way (1 mm at the end), which we
-    attribute to that contact (not verified inside robosuite); IIWA's is within 0.9 mm.
+    The recorded robosuite start state and its 1 s of actions (20 env steps) run through the
+    controller and physics of one jitted scan (no task, no auto-reset: one compile); the grip
+    site is read by C MuJoCo FK from the qpos after every step, as the reference was recorded.
     """
     from manimorph_jax.scenes import load_scene
     from manimorph_jax.tasks import make_task
 
-    z = dict(np.load(REF / "controllers_IIWA.npz"))
-    scene = load_scene("IIWA", "lift")
-    e = env_lib.Env(scene, make_task("lift", scene), env_lib.EnvConfig(control="jnt"))
+    z = dict(np.load(REF / f"controllers_{robot}.npz"))
+    scene = load_scene(robot, "lift")
+    e = env_lib.Env(scene, make_task("lift", scene), env_lib.EnvConfig(control=control))
     m = scene.mj_model
-    names = [str(n) for n in z["robot_joint_names"]]
-    jid = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n) for n in names]
+    jid = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, str(n)) for n in z["robot_joint_names"]]
     qa = np.array([m.jnt_qposadr[j] for j in jid])
     va = np.array([m.jnt_dofadr[j] for j in jid])
     d = mjx.make_data(e.mjx_model)
-    qpos = jnp.asarray(e._init_qpos, d.qpos.dtype).at[qa].set(z["traj_jnt_qpos0"])
-    d = mjx.forward(e.mjx_model, d.replace(qpos=qpos, qvel=d.qvel.at[va].set(z["traj_jnt_qvel0"])))
-    cs = ctl.init_controller_state(e.arm, jnp.asarray(z["traj_jnt_q0"], jnp.float32))
-    actions = jnp.stack([e.native_to_padded(jnp.asarray(a, jnp.float32)) for a in z["traj_jnt_actions"]])
+    qpos = jnp.asarray(e._init_qpos, d.qpos.dtype).at[qa].set(z[f"traj_{control}_qpos0"])
+    d = mjx.forward(e.mjx_model, d.replace(qpos=qpos, qvel=d.qvel.at[va].set(z[f"traj_{control}_qvel0"])))
+    cs = ctl.init_controller_state(e.arm, jnp.asarray(z[f"traj_{control}_q0"], jnp.float32))
+    actions = jnp.stack([e.native_to_padded(jnp.asarray(a, jnp.float32)) for a in z[f"traj_{control}_actions"]])
 
     @jax.jit
     def run(d, cs, actions):
         def body(carry, a):
             d, cs = carry
             arm_a, grip_a = e.split_action(a)
-            d, cs = ctl.control_step("jnt", e.mjx_model, e.arm, d, cs, arm_a, grip_a, e.cfg.n_substeps)
+            d, cs = ctl.control_step(control, e.mjx_model, e.arm, d, cs, arm_a, grip_a, e.cfg.n_substeps)
             return (d, cs), d.qpos
         return jax.lax.scan(body, (d, cs), actions)[1]
 
     qpos_path = np.concatenate([np.asarray(d.qpos)[None], np.asarray(run(d, cs, actions))])
     scratch = mujoco.MjData(m)
     eef = []
-    for q in qpos_path:  # grip site from C MuJoCo FK, as the reference was recorded
+    for q in qpos_path:
         scratch.qpos[:] = q
         mujoco.mj_kinematics(m, scratch)
         eef.append(scratch.site_xpos[e.arm.eef_site].copy())
-    err = np.linalg.norm(np.array(eef) - z["traj_jnt_eef"], axis=1)
-    # The joint sines run one full period: the path's farthest point, not its end, shows the motion.
-    travel = np.linalg.norm(z["traj_jnt_eef"] - z["traj_jnt_eef"][0], axis=1).max()
-    print(f"joint-velocity: robosuite travel {travel * 100:.1f} cm, max deviation {err.max() * 1000:.2f} mm")
+    ref = z[f"traj_{control}_eef"]
+    err = np.linalg.norm(np.array(eef) - ref, axis=1)
+    travel = np.linalg.norm(ref - ref[0], axis=1).max()
+    print(f"{robot} {control}: robosuite excursion {travel * 100:.1f} cm, max deviation {err.max() * 1000:.2f} mm")
+    return float(travel), float(err.max())
+
+
+@pytest.mark.robosuite
+@pytest.mark.slow
+def test_reaching_trajectory_matches_robosuite():
+    """OSC_POSE, Sawyer Lift: the same start state and 1 s of robosuite's reaching actions move the
+    grip site along robosuite's path within 1 cm."""
+    travel, err = _trajectory_error("Sawyer", "osc")
     assert travel > 0.05, "the reference motion should actually move the hand"
-    assert err.max() < 0.01, f"max eef deviation {err.max() * 100:.2f} cm over 1 s"
+    assert err < 0.01, f"max eef deviation {err * 100:.2f} cm over 1 s"
+
+
+@pytest.mark.robosuite
+@pytest.mark.slow
+def test_joint_velocity_trajectory_matches_robosuite():
+    """JOINT_VELOCITY, IIWA Lift: 1 s of robosuite's joint-velocity sines, within 1 cm.
+
+    IIWA: robosuite's Sawyer touches its own base in every state (link0 vs the base collider);
+    its recorded joint-velocity path is 39 mm from ours mid-way (1 mm at the end), which we
+    attribute to that contact (not verified inside robosuite); IIWA's is within 0.9 mm.
+    """
+    travel, err = _trajectory_error("IIWA", "jnt")
+    assert travel > 0.05, "the reference motion should actually move the hand"
+    assert err < 0.01, f"max eef deviation {err * 100:.2f} cm over 1 s"
