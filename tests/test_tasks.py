@@ -579,8 +579,9 @@ def test_interface_and_bad_input():
 
 def test_env_resamples_model_per_world():
     """Env.sample_model draws each world's own cube size (Lift) or door pose (Door), as robosuite
-    does at every reset (cheap: no simulation; the reset that uses them is checked on a real
-    scene in test_env.py's reaching test and, per world, on the toy env there)."""
+    does at every reset (cheap: no simulation). The reset that uses them is checked per world on
+    the toy env in test_env.py (dynamics, context, re-draw on reset), and Lift's placement by a
+    sampled size in test_lift_reset_distribution."""
     from manimorph_jax import env as env_lib
 
     keys = jax.random.split(jax.random.PRNGKey(4), 16)
