@@ -37,16 +37,11 @@ def main(argv=None) -> int:
     from mujoco import mjx
 
     from manimorph_jax import scenes
+    from manimorph_jax.env import with_solver_caps
 
     stamp("XLA_FLAGS", os.environ.get("XLA_FLAGS"), jax.devices())
-    mx = scenes.load_scene(args.robot, args.task).mjx_model
-    opt = {}
-    if args.iterations is not None:
-        opt["iterations"] = args.iterations
-    if args.ls_iterations is not None:
-        opt["ls_iterations"] = args.ls_iterations
-    if opt:
-        mx = mx.replace(opt=mx.opt.replace(**opt))
+    mx = with_solver_caps(scenes.load_scene(args.robot, args.task).mjx_model,
+                          args.iterations, args.ls_iterations)
     stamp(f"loaded {args.robot}_{args.task}: solver iterations {mx.opt.iterations}, "
           f"line search {mx.opt.ls_iterations}")
     d = mjx.make_data(mx)
