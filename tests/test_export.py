@@ -380,6 +380,21 @@ def test_read_checkpoint_matches_checkpoint_restore(tmp_path):
         convert.read_checkpoint(run, step=5)
     assert _one_line(e.value) and "steps: [3]" in str(e.value)
 
+    # The run's policy file of the same iteration is preferred; a named step still reads Orbax.
+    other = state.replace(params=noisy(params, seed=12))
+    checkpoint.save_policy(run / checkpoint.POLICY_FILE, other)
+    data = convert.read_checkpoint(run)
+    assert data.source == run / checkpoint.POLICY_FILE
+    for a, b in zip(jax.tree.leaves(data.params), jax.tree.leaves(other.params)):
+        np.testing.assert_array_equal(a, np.asarray(b))
+    np.testing.assert_array_equal(data.obs_std, np.asarray(norm.std))
+    named = convert.read_checkpoint(run / "checkpoints" / "3")
+    assert named.source != data.source
+    np.testing.assert_array_equal(jax.tree.leaves(named.params)[0], np.asarray(jax.tree.leaves(params)[0]))
+    # A policy file of another iteration (a run stopped between the two writes) is not used.
+    checkpoint.save_policy(run / checkpoint.POLICY_FILE, other.replace(iteration=jnp.asarray(2, jnp.int32)))
+    assert convert.read_checkpoint(run).source == run / "checkpoints" / "3"
+
 
 def _minimal_mjx_checkpoint(run: Path, sawyer: dict, tamper: bool = False) -> None:
     """A TrainState with the sawyer_lift_osc config's params, normaliser and observation (the

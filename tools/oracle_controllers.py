@@ -40,6 +40,10 @@ import time
 
 import numpy as np
 
+# tools/ is sys.path[0] when run as a script, not when loaded by path (examples/robosuite_adapter.py).
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import _robosuite_env  # noqa: E402
+
 ROBOTS = ("Jaco", "IIWA", "Kinova3", "Sawyer")
 CONTROLS = ("osc", "jnt")
 SEQ_STEPS = 3
@@ -93,19 +97,7 @@ def make_env(robot: str, control: str, seed: int):
         cfg["body_parts"]["right"] = arm
     elif control != "osc":
         raise ValueError(f"unknown control {control!r}; valid: {CONTROLS}")
-    env = robosuite.make(
-        "Lift",
-        robots=robot,
-        controller_configs=cfg,
-        has_renderer=False,
-        has_offscreen_renderer=False,
-        use_camera_obs=False,
-        ignore_done=True,
-        reward_shaping=True,
-        horizon=500,
-        control_freq=20,
-        seed=seed,
-    )
+    env = _robosuite_env.make_env("Lift", robot, controller_configs=cfg, seed=seed)
     env.reset()
     return env
 

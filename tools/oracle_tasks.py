@@ -27,31 +27,17 @@ import time
 
 import numpy as np
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import _robosuite_env  # noqa: E402
+
 ROBOTS = ("Jaco", "IIWA", "Kinova3", "Sawyer")
 TASKS = {"lift": "Lift", "door": "Door", "wipe": "Wipe"}
-HORIZON = 500
 
 
 def make_env(task: str, robot: str, seed: int | None = None):
     """robosuite env as the paper's authors configured it (shaped reward, horizon 500, 20 Hz)."""
-    import robosuite
-
-    cfg = robosuite.load_composite_controller_config(controller=None, robot=robot)
-    return robosuite.make(
-        TASKS[task],
-        robots=robot,
-        controller_configs=cfg,
-        has_renderer=False,
-        has_offscreen_renderer=False,
-        use_camera_obs=False,
-        ignore_done=True,
-        reward_shaping=True,
-        reward_scale=1.0,
-        horizon=HORIZON,
-        control_freq=20,
-        hard_reset=False,  # keep one compiled model per env: the Lift cube size stays fixed
-        seed=seed,
-    )
+    # hard_reset=False keeps one compiled model per env: the Lift cube size stays fixed.
+    return _robosuite_env.make_env(TASKS[task], robot, seed=seed, hard_reset=False)
 
 
 def joint_table(env):

@@ -471,6 +471,7 @@ class CheckpointData:
       obs: "tokens", "context", "node_mask", "act_mask", "task_id" of every world [B, ...] at
         the checkpoint (the env state the run would continue from).
       nets: the Flax networks of the run's config.
+      source: the file or checkpoint directory params and normaliser were read from.
     """
 
     cfg: Any
@@ -481,6 +482,7 @@ class CheckpointData:
     obs_std: np.ndarray
     obs: dict[str, np.ndarray]
     nets: Any
+    source: Path | None = None
 
 
 def resolve_run(path: str | Path) -> tuple[Path, int | None]:
@@ -501,19 +503,45 @@ def _stored_name(index: int, path) -> str:
     return checkpoint._name(index, (jax.tree_util.GetAttrKey("params"),) + tuple(path))
 
 
+def _policy_params(policy: Any, leaves, treedef, where: Path, family: str) -> Any:
+    """The params of a policy file in the structure of the config's abstract params `leaves`."""
+    if len(jax.tree_util.tree_leaves(policy)) != len(leaves):
+        raise checkpoint.CheckpointError(
+            f"{where} does not hold the {family} params of its config: "
+            f"{len(jax.tree_util.tree_leaves(policy))} leaves, expected {len(leaves)}")
+    out = []
+    for path, spec in leaves:
+        names, node = _path_names(path), policy
+        for name in names:
+            node = node.get(name) if isinstance(node, dict) else None
+        got = tuple(np.shape(node)) if node is not None else "missing"
+        if got != tuple(spec.shape):
+            raise checkpoint.CheckpointError(
+                f"{where} does not hold the {family} params of its config: {'/'.join(names)} is "
+                f"{got}, expected {tuple(spec.shape)}")
+        out.append(np.array(node))  # a writable copy (msgpack's arrays view the file's bytes)
+    return jax.tree_util.tree_unflatten(treedef, out)
+
+
 def read_checkpoint(path: str | Path, step: int | None = None) -> CheckpointData:
     """Reads params, normaliser and observation of a checkpoint without its experiment's env.
 
-    Only those leaves are restored (orbax partial restore), so neither the trainer nor the
-    MJX env is built. The params are matched leaf by leaf, by name and shape, against the
-    parameter tree of the run's network config.
+    Params and normaliser come from the run's policy file (checkpoint.POLICY_FILE, written with
+    every checkpoint, as evaluate.load_checkpoint reads it) when no step is asked for and the
+    file belongs to the newest checkpoint; otherwise (a step asked for, an older run without the
+    file, or a file left behind by a run stopped between the two writes) from the checkpoint.
+    The observation (morphology and the export's self-check inputs) always comes from the
+    checkpoint. Only those leaves are restored (orbax partial restore), so neither the trainer
+    nor the MJX env is built. The params are matched leaf by leaf, by name and shape, against
+    the parameter tree of the run's network config.
 
     Args:
       path: run directory (newest step) or <run>/checkpoints/<step>.
       step: a step to use instead of the newest (ignored if `path` names one).
 
     Raises:
-      checkpoint.CheckpointError: missing/unreadable checkpoint or one that does not match.
+      checkpoint.CheckpointError: missing/unreadable checkpoint or policy file, or one that does
+        not match.
       config.ConfigError: the run's config.json is not a valid config.
     """
     import orbax.checkpoint as ocp
@@ -524,7 +552,8 @@ def read_checkpoint(path: str | Path, step: int | None = None) -> CheckpointData
     if not ckpt_dir.is_dir():
         raise checkpoint.CheckpointError(f"no checkpoint directory {ckpt_dir}")
     mngr = ocp.CheckpointManager(ckpt_dir, item_handlers=ocp.PyTreeCheckpointHandler())
-    step = path_step if path_step is not None else (step if step is not None else mngr.latest_step())
+    requested = path_step if path_step is not None else step
+    step = requested if requested is not None else mngr.latest_step()
     if step is None or step not in mngr.all_steps():
         raise checkpoint.CheckpointError(
             f"no checkpoint step {step} in {ckpt_dir}; steps: {list(mngr.all_steps()) or 'none'}")
@@ -550,14 +579,24 @@ def read_checkpoint(path: str | Path, step: int | None = None) -> CheckpointData
         task_id=jnp.zeros((1,), jnp.int32), robot_id=jnp.zeros((1,), jnp.int32))
     abstract = jax.eval_shape(nets.init, jax.random.PRNGKey(0), dummy)
     leaves, treedef = jax.tree_util.tree_flatten_with_path(abstract)
-    param_keys = [_stored_name(i, p) for i, (p, _) in enumerate(leaves)]
-    for key, (_, spec) in zip(param_keys, leaves):
-        if key not in stored or tuple(stored[key].shape) != tuple(spec.shape):
-            got = tuple(stored[key].shape) if key in stored else "missing"
-            raise checkpoint.CheckpointError(
-                f"checkpoint {ckpt_dir}/{step} does not hold the {cfg.net.family} params of its "
-                f"config: {key} is {got}, expected {tuple(spec.shape)}")
-    norm_keys = {k: find(f"normalizer_{k}") for k in ("mean", "std")}
+
+    policy_file = run_dir / checkpoint.POLICY_FILE
+    policy = None
+    if requested is None and policy_file.is_file():
+        p_params, p_norm, iteration = checkpoint.load_policy(policy_file, ppo.init_normalizer(f_obs, n))
+        if iteration == step:
+            policy = (_policy_params(p_params, leaves, treedef, policy_file, cfg.net.family), p_norm)
+    if policy is None:
+        param_keys = [_stored_name(i, p) for i, (p, _) in enumerate(leaves)]
+        for key, (_, spec) in zip(param_keys, leaves):
+            if key not in stored or tuple(stored[key].shape) != tuple(spec.shape):
+                got = tuple(stored[key].shape) if key in stored else "missing"
+                raise checkpoint.CheckpointError(
+                    f"checkpoint {ckpt_dir}/{step} does not hold the {cfg.net.family} params of its "
+                    f"config: {key} is {got}, expected {tuple(spec.shape)}")
+        norm_keys = {k: find(f"normalizer_{k}") for k in ("mean", "std")}
+    else:
+        param_keys, norm_keys = [], {}
     want = param_keys + list(norm_keys.values()) + list(obs_keys.values())
     item = {k: np.zeros(stored[k].shape, stored[k].dtype) for k in want}
     args = ocp.args.PyTreeRestore(item=item, partial_restore=True,
@@ -569,13 +608,18 @@ def read_checkpoint(path: str | Path, step: int | None = None) -> CheckpointData
                                          f"{(str(e).splitlines() or [''])[0][:200]}") from None
     finally:
         mngr.close()
-    params = jax.tree_util.tree_unflatten(treedef, [np.asarray(flat[k]) for k in param_keys])
+    if policy is None:
+        params = jax.tree_util.tree_unflatten(treedef, [np.asarray(flat[k]) for k in param_keys])
+        obs_mean, obs_std = flat[norm_keys["mean"]], flat[norm_keys["std"]]
+        source = ckpt_dir / str(step)
+    else:
+        params, obs_mean, obs_std, source = policy[0], policy[1].mean, policy[1].std, policy_file
     return CheckpointData(
         cfg=cfg, run_dir=run_dir, step=int(step), params=params,
-        obs_mean=np.asarray(flat[norm_keys["mean"]], np.float32),
-        obs_std=np.asarray(flat[norm_keys["std"]], np.float32),
+        obs_mean=np.array(obs_mean, np.float32),  # copies, writable (see _policy_params)
+        obs_std=np.array(obs_std, np.float32),
         obs={k: np.asarray(flat[v]) for k, v in obs_keys.items()},
-        nets=nets,
+        nets=nets, source=source,
     )
 
 
