@@ -188,6 +188,23 @@ def test_resume_is_bit_identical(tmp_path, smoke_run):
         train.resolve(["--resume", str(run_b), "--ppo.num-envs", "32"])
 
 
+def test_time_limit_checkpoints_and_evaluates(tmp_path, smoke_run, capsys):
+    """A spent wall-clock budget ends the run after the current iteration, with a checkpoint,
+    the policy file and the final evaluation (a GPU command's limit is not a lost run)."""
+    del smoke_run  # shares its compiled iteration and evaluation
+    cfg = _cfg(tmp_path, "limited", time_limit_s=1e-6)
+    state, summary = train.train(cfg)
+    run = tmp_path / "smoke" / "limited"
+    assert int(state.iteration) == 1 < cfg.ppo.num_iterations
+    assert checkpoint.latest_step(run / "checkpoints") == 1
+    assert checkpoint.load_policy(run, jax.device_get(state.normalizer))[2] == 1
+    ev = json.loads((run / "eval_summary.json").read_text())
+    assert ev["iteration"] == 1 and "eval/success" in ev and "eval/success" in summary
+    assert "time limit 1e-06 s reached after iteration 1" in capsys.readouterr().out
+    with pytest.raises(ConfigError, match="time_limit_s must be positive"):
+        config.apply_overrides(SMOKE, ["--run.time-limit-s", "0"])
+
+
 def test_missing_or_corrupt_checkpoint_is_one_line_error(tmp_path, smoke_run, capsys):
     cfg, run_dir, _, _ = smoke_run
     run = tmp_path / "run"

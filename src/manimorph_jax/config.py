@@ -185,6 +185,9 @@ class RunConfig:
       tensorboard: also write TensorBoard events.
       stop_after: stop after this many iterations of this invocation (None: run to the end);
         the run can be continued with --resume, as after a preemption.
+      time_limit_s: wall-clock budget of this invocation in seconds, counted from the start of
+        training (compilation included; None: no limit). When an iteration ends past it, the
+        run checkpoints, runs its final evaluation and stops; --resume continues it.
     """
 
     out_dir: str = "runs"
@@ -197,11 +200,14 @@ class RunConfig:
     num_devices: int = 0
     tensorboard: bool = True
     stop_after: int | None = None
+    time_limit_s: float | None = None
 
     def __post_init__(self):
         for name in ("log_every", "checkpoint_every", "keep_checkpoints"):
             if getattr(self, name) <= 0:
                 raise ConfigError(f"run.{name} must be positive, got {getattr(self, name)}")
+        if self.time_limit_s is not None and self.time_limit_s <= 0:
+            raise ConfigError(f"run.time_limit_s must be positive, got {self.time_limit_s}")
         if self.eval_episodes < 0 or self.eval_every < 0 or self.num_devices < 0:
             raise ConfigError("run.eval_episodes, run.eval_every and run.num_devices must be >= 0")
 

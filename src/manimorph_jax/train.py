@@ -209,11 +209,17 @@ def train(
     if not quiet:
         print(f"run {run_dir}: {cfg.name}, {cfg.ppo.num_envs} worlds on {fns.mesh.devices.size} "
               f"device(s), iterations {start} -> {stop} of {total}", flush=True)
+    t_start, timed_out = time.monotonic(), False
     try:
         it = start
         while it < stop:
             state, metrics = fns.iteration(state)
             it += 1
+            if _out_of_time(cfg.run.time_limit_s, t_start):
+                if not quiet:
+                    print(f"time limit {cfg.run.time_limit_s:g} s reached after iteration {it}; "
+                          f"checkpointing and evaluating", flush=True)
+                stop, timed_out = it, True
             if fns.trace_count() > 1 and not quiet and it == start + 2:
                 print(f"warning: the iteration was traced {fns.trace_count()} times (recompiled)",
                       file=sys.stderr, flush=True)
@@ -233,7 +239,7 @@ def train(
             if trainer.evaluate is not None and cfg.run.eval_every and it % cfg.run.eval_every == 0 and it != total:
                 ev = evaluate(trainer, cfg, state)
                 logger.write_scalars(it * steps, ev)
-        if trainer.evaluate is not None and it == total:
+        if trainer.evaluate is not None and (it == total or timed_out):
             ev = evaluate(trainer, cfg, state)
             logger.write_scalars(it * steps, ev)
             summary = {**summary, **ev}
@@ -249,6 +255,18 @@ def train(
         logger.close()
         mngr.close()
     return state, summary
+
+
+def _out_of_time(limit_s: float | None, t_start: float) -> bool:
+    """Whether this invocation's wall-clock budget is spent (process 0 decides for all)."""
+    if limit_s is None:
+        return False
+    over = time.monotonic() - t_start > limit_s
+    if jax.process_count() > 1:  # every process must stop after the same iteration
+        from jax.experimental import multihost_utils
+
+        over = bool(multihost_utils.broadcast_one_to_all(jnp.asarray(over)))
+    return over
 
 
 def _parser() -> argparse.ArgumentParser:
