@@ -111,8 +111,10 @@ def main(argv=None) -> int:
                    help="group set (multi_osc, multi_jnt, or <control>:<Robot>_<task>,...); "
                         "default multi_<control>")
     p.add_argument("--substeps", type=int, default=25)
-    p.add_argument("--iterations", type=int, default=None, help="solver iteration cap (scene: 50)")
-    p.add_argument("--ls-iterations", type=int, default=None, help="line-search cap (scene: 50)")
+    p.add_argument("--iterations", type=env_lib.parse_cap, default=env_lib.SOLVER_CAPS[0],
+                   help="MJX Newton iteration cap (default: the envs' SOLVER_CAPS; 'scene': 50)")
+    p.add_argument("--ls-iterations", type=env_lib.parse_cap, default=env_lib.SOLVER_CAPS[1],
+                   help="MJX line-search iteration cap (default: the envs'; 'scene': 50)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", default=str(RESULTS / "bench_env"), help="output path without suffix")
     args = p.parse_args(argv)

@@ -36,11 +36,13 @@ class BenchConfig:
     c_steps: int = 2000
     out: str = "benchmarks/results/physics"
     seed: int = 0
-    iterations: int | None = None
-    ls_iterations: int | None = None
+    iterations: int | None = 8  # None: the scene's 50 (the envs use env.SOLVER_CAPS)
+    ls_iterations: int | None = 8
 
 
 def _parse(argv) -> BenchConfig:
+    from manimorph_jax import env as env_lib  # jax is imported, its backends not yet started
+
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--scenes", nargs="+", default=[], help="scene names (default: all)")
     p.add_argument("--batches", nargs="+", type=int, default=[1024, 4096, 16384])
@@ -49,8 +51,10 @@ def _parse(argv) -> BenchConfig:
     p.add_argument("--out", default="benchmarks/results/physics",
                    help="output path prefix (.json and .md are added)")
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--iterations", type=int, default=None, help="MJX solver iteration cap (scene: 50)")
-    p.add_argument("--ls-iterations", type=int, default=None, help="MJX line-search cap (scene: 50)")
+    p.add_argument("--iterations", type=env_lib.parse_cap, default=env_lib.SOLVER_CAPS[0],
+                   help="MJX Newton iteration cap (default: the envs' SOLVER_CAPS; 'scene': 50)")
+    p.add_argument("--ls-iterations", type=env_lib.parse_cap, default=env_lib.SOLVER_CAPS[1],
+                   help="MJX line-search iteration cap (default: the envs'; 'scene': 50)")
     a = p.parse_args(argv)
     return BenchConfig(scenes=tuple(a.scenes), batches=tuple(a.batches), steps=a.steps,
                        c_steps=a.c_steps, out=a.out, seed=a.seed, iterations=a.iterations,

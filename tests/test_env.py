@@ -329,7 +329,10 @@ def test_solver_caps_override_the_scene():
     e = env_lib.Env(scene, ReachTask(scene), env_lib.EnvConfig(solver_iterations=4, ls_iterations=6))
     assert (e.mjx_model.opt.iterations, e.mjx_model.opt.ls_iterations) == (4, 6)
     e = env_lib.Env(scene, ReachTask(scene), env_lib.EnvConfig(solver_iterations=4))
-    assert (e.mjx_model.opt.iterations, e.mjx_model.opt.ls_iterations) == (4, scene.mj_model.opt.ls_iterations)
+    assert (e.mjx_model.opt.iterations, e.mjx_model.opt.ls_iterations) == (4, env_lib.SOLVER_CAPS[1])
+    e = env_lib.Env(scene, ReachTask(scene), env_lib.EnvConfig(solver_iterations=None, ls_iterations=None))
+    assert (e.mjx_model.opt.iterations, e.mjx_model.opt.ls_iterations) == (
+        scene.mj_model.opt.iterations, scene.mj_model.opt.ls_iterations)
     assert env_lib.Env(scene, ReachTask(scene)).mjx_model is scene.mjx_model
 
 

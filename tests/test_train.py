@@ -47,6 +47,16 @@ def test_registry_has_every_named_experiment():
     assert _one_line(e.value) and "unknown experiment 'nope'" in str(e.value) and "smoke" in str(e.value)
 
 
+def test_solver_caps_default_to_the_envs():
+    from manimorph_jax import env
+
+    cfg = config.get_experiment("multi_osc").env
+    assert (cfg.solver_iterations, cfg.ls_iterations) == env.SOLVER_CAPS
+    assert (env.EnvConfig().solver_iterations, env.EnvConfig().ls_iterations) == env.SOLVER_CAPS
+    scene = config.apply_overrides(config.get_experiment("multi_osc"), ["--env.solver-iterations", "none"])
+    assert scene.env.solver_iterations is None
+
+
 def test_overrides_map_onto_dataclasses():
     base = config.get_experiment("multi_osc")
     cfg = config.apply_overrides(

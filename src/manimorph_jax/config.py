@@ -71,16 +71,16 @@ class EnvConfig:
       episode_length: steps per episode before truncation (robosuite horizon 500 at 20 Hz).
       reward: "task" (the task's shaped reward) or "reach" (only the reaching term, a
         CPU-friendly shape for smoke runs on the MJX env).
-      solver_iterations, ls_iterations: constraint-solver iteration caps (None: the scenes'
-        exported 50 / 50); see manimorph_jax.env.EnvConfig.
+      solver_iterations, ls_iterations: constraint-solver iteration caps (default 8 / 8,
+        manimorph_jax.env.SOLVER_CAPS; none: the scenes' exported 50 / 50).
     """
 
     kind: str = "mjx"
     groups: tuple[GroupConfig, ...] = ()
     episode_length: int = 500
     reward: str = "task"
-    solver_iterations: int | None = None
-    ls_iterations: int | None = None
+    solver_iterations: int | None = 8  # = manimorph_jax.env.SOLVER_CAPS (config stays jax-free)
+    ls_iterations: int | None = 8
 
     def __post_init__(self):
         if self.kind not in ENV_KINDS:

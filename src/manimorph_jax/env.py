@@ -28,6 +28,19 @@ from manimorph_jax import controllers as ctl
 from manimorph_jax import graph as graph_lib
 from manimorph_jax.layout import A_SLOT, GRIPPER_SLOT, JOINT_SLOT, N_MAX, ROBOTS, TASKS, Obs
 
+SOLVER_CAPS = (8, 8)
+"""Default (Newton, line-search) iteration caps of the constraint solver in the envs.
+
+The scenes keep MuJoCo's 50 / 50 from robosuite. On them C MuJoCo itself needs 1.0-1.8 Newton
+iterations per step on average and at most 7 (line search: 2-5 evaluations per iteration,
+at most 29; diag_mjx_stages.py's C counter, 300 steps per scene). Under vmap MJX's line
+search runs every one of its iterations and the Newton loop runs to the slowest
+world, so 50 / 50 costs a batch many times what the worlds need. At 8 / 8 the scripted Sawyer
+Lift grasp lifts the cube at the same steps as at 50 / 50 (27-38, returns within 0.6), and the
+reaching trajectories of tests/test_env.py are unchanged to 1e-3 mm; at 4 / 4 the grasp
+already differs (lift 10 steps earlier, returns 40 % lower).
+"""
+
 
 @dataclasses.dataclass(frozen=True, kw_only=True)
 class EnvConfig:
@@ -42,9 +55,11 @@ class EnvConfig:
         (Lift: cube half-sizes U[0.020, 0.022] with mass/inertia; Door: door placement). Each
         world then carries its own copy of those fields (State.info["model"]); tasks and
         objects without such a sampler (Wipe, Lift's ball and cylinder) ignore it.
-      solver_iterations, ls_iterations: override the scene's constraint-solver iteration caps
-        (exported: 50 and 50). Vmapped worlds run the solver's loops until the slowest world of
-        the batch stops, so the caps bound the batched step's cost (see BENCHMARKS.md).
+      solver_iterations, ls_iterations: the constraint solver's Newton and line-search
+        iteration caps (default SOLVER_CAPS, 8 and 8; None keeps the scene's exported 50 and 50).
+        Vmapped worlds run the Newton loop until the slowest world of the batch stops, and MJX's
+        line search executes all of its iterations under vmap, so the caps bound the batched
+        step's cost (see SOLVER_CAPS and BENCHMARKS.md).
     """
 
     control: str = "osc"
@@ -52,8 +67,8 @@ class EnvConfig:
     horizon: int | None = None
     init_noise: float = ctl.INIT_NOISE
     randomize_model: bool = True
-    solver_iterations: int | None = None
-    ls_iterations: int | None = None
+    solver_iterations: int | None = SOLVER_CAPS[0]
+    ls_iterations: int | None = SOLVER_CAPS[1]
 
     def __post_init__(self):
         if self.control not in ctl.CONTROLS:
@@ -292,6 +307,15 @@ class Env:
             metrics=self._metrics(terms, success, nan),
             info=info,
         )
+
+
+def parse_cap(text: str) -> int | None:
+    """A solver cap given on a command line: an integer >= 1, or "scene" (the scene's own, 50)."""
+    if text.lower() in ("scene", "none"):
+        return None
+    if not text.isdigit() or int(text) < 1:
+        raise ValueError(f"bad solver cap {text!r}: expected an integer >= 1 or 'scene'")
+    return int(text)
 
 
 def with_solver_caps(mjx_model, iterations: int | None, ls_iterations: int | None):
