@@ -333,7 +333,9 @@ def test_solver_caps_override_the_scene():
     e = env_lib.Env(scene, ReachTask(scene), env_lib.EnvConfig(solver_iterations=None, ls_iterations=None))
     assert (e.mjx_model.opt.iterations, e.mjx_model.opt.ls_iterations) == (
         scene.mj_model.opt.iterations, scene.mj_model.opt.ls_iterations)
-    assert env_lib.Env(scene, ReachTask(scene)).mjx_model is scene.mjx_model
+    assert e.mjx_model is scene.mjx_model  # no override: the scene's model itself
+    e = env_lib.Env(scene, ReachTask(scene))
+    assert (e.mjx_model.opt.iterations, e.mjx_model.opt.ls_iterations) == env_lib.SOLVER_CAPS
 
 
 # ------------------------------------------------------------------ full scene vs robosuite
