@@ -358,7 +358,7 @@ def _trajectory_error(robot: str, control: str) -> tuple[float, float]:
     va = np.array([m.jnt_dofadr[j] for j in jid])
     d = mjx.make_data(e.mjx_model)
     qpos = jnp.asarray(e._init_qpos, d.qpos.dtype).at[qa].set(z[f"traj_{control}_qpos0"])
-    d = mjx.forward(e.mjx_model, d.replace(qpos=qpos, qvel=d.qvel.at[va].set(z[f"traj_{control}_qvel0"])))
+    d = jax.jit(mjx.forward)(e.mjx_model, d.replace(qpos=qpos, qvel=d.qvel.at[va].set(z[f"traj_{control}_qvel0"])))
     cs = ctl.init_controller_state(e.arm, jnp.asarray(z[f"traj_{control}_q0"], jnp.float32))
     actions = jnp.stack([e.native_to_padded(jnp.asarray(a, jnp.float32)) for a in z[f"traj_{control}_actions"]])
 
