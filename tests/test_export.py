@@ -396,9 +396,10 @@ def test_read_checkpoint_matches_checkpoint_restore(tmp_path):
     assert convert.read_checkpoint(run).source == run / "checkpoints" / "3"
 
 
-def _minimal_mjx_checkpoint(run: Path, sawyer: dict, tamper: bool = False) -> None:
+def _minimal_mjx_checkpoint(run: Path, sawyer: dict, tamper: bool = False, policy_only: bool = False) -> None:
     """A TrainState with the sawyer_lift_osc config's params, normaliser and observation (the
-    leaves an export reads; optimiser and env state are left out to skip the MJX trainer)."""
+    leaves an export reads; optimiser and env state are left out to skip the MJX trainer).
+    policy_only: config.json and the policy file alone, as a GPU job sends a run back."""
     cfg, morph = sawyer["cfg"], sawyer["morph"]
     b = cfg.ppo.num_envs
     context = np.repeat(morph.context[None], b, 0)
@@ -418,6 +419,9 @@ def _minimal_mjx_checkpoint(run: Path, sawyer: dict, tamper: bool = False) -> No
     run.mkdir(parents=True)
     config.save_json(cfg, run / "config.json")
     (run / "eval_summary.json").write_text(json.dumps({"eval/success": 0.25, "eval/episodes": 32.0}))
+    if policy_only:
+        checkpoint.save_policy(run / checkpoint.POLICY_FILE, state)
+        return
     mngr = checkpoint.manager(run / "checkpoints", 1)
     checkpoint.save(mngr, 7, state)
     mngr.close()
@@ -445,6 +449,18 @@ def test_cli_exports_an_mjx_checkpoint(sawyer, tmp_path, capsys):
         b = torch_nets.load_policy(str(sawyer["paths"]["program"]))[0](torch.from_numpy(tokens),
                                                                        torch.from_numpy(obj))
     assert _max_diff([x.numpy() for x in a], [y.numpy() for y in b]) < 1e-6
+
+    # A run sent back without checkpoints/: params from its policy file, self-check on env resets.
+    lean = tmp_path / "sawyer_lift_osc" / "lean"
+    _minimal_mjx_checkpoint(lean, sawyer, policy_only=True)
+    assert export_cli.main(["--ckpt", str(lean), "--out", str(tmp_path / "lean.pt")]) == 0
+    assert "sawyer_lift_osc step 7" in capsys.readouterr().out
+    lean_module, lean_meta = torch_nets.load_policy(str(tmp_path / "lean.pt"))
+    assert lean_meta["source"]["check_inputs"] == "env reset" and meta["source"]["check_inputs"] == "checkpoint"
+    assert lean_meta["self_check"]["max_abs_diff_exported"] < TOL
+    with torch.no_grad():
+        c = lean_module(torch.from_numpy(tokens), torch.from_numpy(obj))
+    assert _max_diff([x.numpy() for x in a], [z.numpy() for z in c]) < 1e-6
 
     bad = tmp_path / "sawyer_lift_osc" / "tampered"
     _minimal_mjx_checkpoint(bad, sawyer, tamper=True)

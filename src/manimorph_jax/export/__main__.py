@@ -12,7 +12,8 @@ def main(argv: list[str] | None = None) -> int:
         prog="python -m manimorph_jax.export",
         description="Export a trained policy to Torch (torch.export program + state_dict + JSON).")
     p.add_argument("--ckpt", required=True,
-                   help="run directory (runs/<exp>/<run>: config.json + checkpoints/, newest step) "
+                   help="run directory (runs/<exp>/<run>: config.json + checkpoints/, newest step; "
+                        "an MJX run may hold config.json + policy.msgpack alone) "
                         "or one step directory (<run>/checkpoints/<step>)")
     p.add_argument("--out", default="policy.pt",
                    help="program file (.pt); <stem>.state_dict.pt and <stem>.json are written beside it")

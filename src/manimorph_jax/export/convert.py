@@ -469,7 +469,8 @@ class CheckpointData:
       cfg: the run's ExperimentConfig.  run_dir: the run directory.  step: checkpoint step.
       params: {"policy": ..., "value": ...}.  obs_mean, obs_std: [N, F] normaliser statistics.
       obs: "tokens", "context", "node_mask", "act_mask", "task_id" of every world [B, ...] at
-        the checkpoint (the env state the run would continue from).
+        the checkpoint (the env state the run would continue from); None for an MJX run read
+        from its policy file alone (copied without checkpoints/).
       nets: the Flax networks of the run's config.
       source: the file or checkpoint directory params and normaliser were read from.
     """
@@ -523,6 +524,32 @@ def _policy_params(policy: Any, leaves, treedef, where: Path, family: str) -> An
     return jax.tree_util.tree_unflatten(treedef, out)
 
 
+def _abstract_params(cfg: Any, n: int, f_obs: int, f_ctx: int):
+    """(networks, flattened abstract params with paths, treedef) of a run's network config."""
+    nets = make_networks(cfg.net, f_obs=f_obs, f_ctx=f_ctx, num_tasks=len(layout.TASKS))
+    dummy = layout.Obs(
+        tokens=jnp.zeros((1, n, f_obs)), context=jnp.zeros((1, n, f_ctx)),
+        node_mask=jnp.ones((1, n), bool), act_mask=jnp.ones((1, n, layout.A_SLOT), bool),
+        task_id=jnp.zeros((1,), jnp.int32), robot_id=jnp.zeros((1,), jnp.int32))
+    abstract = jax.eval_shape(nets.init, jax.random.PRNGKey(0), dummy)
+    leaves, treedef = jax.tree_util.tree_flatten_with_path(abstract)
+    return nets, leaves, treedef
+
+
+def _read_policy_only(cfg: Any, run_dir: Path, policy_file: Path) -> CheckpointData:
+    """An MJX run copied without its checkpoints (config.json + policy file): no observation."""
+    from manimorph_jax import graph
+
+    nets, leaves, treedef = _abstract_params(cfg, layout.N_MAX, graph.F_OBS, graph.F_CTX)
+    p_params, p_norm, iteration = checkpoint.load_policy(
+        policy_file, ppo.init_normalizer(graph.F_OBS, layout.N_MAX))
+    return CheckpointData(
+        cfg=cfg, run_dir=run_dir, step=int(iteration),
+        params=_policy_params(p_params, leaves, treedef, policy_file, cfg.net.family),
+        obs_mean=np.array(p_norm.mean, np.float32), obs_std=np.array(p_norm.std, np.float32),
+        obs=None, nets=nets, source=policy_file)
+
+
 def read_checkpoint(path: str | Path, step: int | None = None) -> CheckpointData:
     """Reads params, normaliser and observation of a checkpoint without its experiment's env.
 
@@ -533,7 +560,9 @@ def read_checkpoint(path: str | Path, step: int | None = None) -> CheckpointData
     The observation (morphology and the export's self-check inputs) always comes from the
     checkpoint. Only those leaves are restored (orbax partial restore), so neither the trainer
     nor the MJX env is built. The params are matched leaf by leaf, by name and shape, against
-    the parameter tree of the run's network config.
+    the parameter tree of the run's network config. An MJX run directory without checkpoints/
+    but with its policy file (what a GPU job sends back) reads params and normaliser from that
+    file, with `obs` None.
 
     Args:
       path: run directory (newest step) or <run>/checkpoints/<step>.
@@ -549,10 +578,15 @@ def read_checkpoint(path: str | Path, step: int | None = None) -> CheckpointData
     run_dir, path_step = resolve_run(path)
     cfg = config.load_json(run_dir / "config.json")
     ckpt_dir = (run_dir / "checkpoints").absolute()
-    if not ckpt_dir.is_dir():
-        raise checkpoint.CheckpointError(f"no checkpoint directory {ckpt_dir}")
-    mngr = ocp.CheckpointManager(ckpt_dir, item_handlers=ocp.PyTreeCheckpointHandler())
     requested = path_step if path_step is not None else step
+    policy_file = run_dir / checkpoint.POLICY_FILE
+    if not ckpt_dir.is_dir():
+        if requested is None and policy_file.is_file() and cfg.env.kind == "mjx":
+            return _read_policy_only(cfg, run_dir, policy_file)
+        raise checkpoint.CheckpointError(
+            f"no checkpoint directory {ckpt_dir}" + ("" if cfg.env.kind != "mjx" or requested is not None
+                                                      else f" and no {checkpoint.POLICY_FILE}"))
+    mngr = ocp.CheckpointManager(ckpt_dir, item_handlers=ocp.PyTreeCheckpointHandler())
     step = requested if requested is not None else mngr.latest_step()
     if step is None or step not in mngr.all_steps():
         raise checkpoint.CheckpointError(
@@ -572,15 +606,7 @@ def read_checkpoint(path: str | Path, step: int | None = None) -> CheckpointData
     obs_keys = {k: find(f"env_state_obs_{k}") for k in ("tokens", "context", "node_mask", "act_mask", "task_id")}
     b, n, f_obs = stored[obs_keys["tokens"]].shape
     f_ctx = stored[obs_keys["context"]].shape[-1]
-    nets = make_networks(cfg.net, f_obs=f_obs, f_ctx=f_ctx, num_tasks=len(layout.TASKS))
-    dummy = layout.Obs(
-        tokens=jnp.zeros((1, n, f_obs)), context=jnp.zeros((1, n, f_ctx)),
-        node_mask=jnp.ones((1, n), bool), act_mask=jnp.ones((1, n, layout.A_SLOT), bool),
-        task_id=jnp.zeros((1,), jnp.int32), robot_id=jnp.zeros((1,), jnp.int32))
-    abstract = jax.eval_shape(nets.init, jax.random.PRNGKey(0), dummy)
-    leaves, treedef = jax.tree_util.tree_flatten_with_path(abstract)
-
-    policy_file = run_dir / checkpoint.POLICY_FILE
+    nets, leaves, treedef = _abstract_params(cfg, n, f_obs, f_ctx)
     policy = None
     if requested is None and policy_file.is_file():
         p_params, p_norm, iteration = checkpoint.load_policy(policy_file, ppo.init_normalizer(f_obs, n))
@@ -662,15 +688,20 @@ def export_checkpoint(
     gi = parse_group(group, cfg.env.groups)
     g = cfg.env.groups[gi]
     world = gi * cfg.envs_per_group
-    ckpt_ctx = data.obs["context"][world].astype(np.float32)
+    check = None
     if cfg.env.kind == "mjx":
         from manimorph_jax import env as env_lib
 
         env = env_lib.make_env(g.robot, g.task, env_lib.EnvConfig(
             control=g.control, horizon=cfg.env.episode_length))
         morph = morphology_from_env(env)
-        _check_context_matches(ckpt_ctx, morph)
+        if data.obs is None:  # policy file alone: self-check on 8 freshly reset worlds
+            obs = jax.device_get(jax.jit(lambda k: env_lib.batch_reset(env, k, 8).obs)(jax.random.PRNGKey(0)))
+            check = (np.asarray(obs.tokens), np.asarray(obs.context)[:, morph.object_node], "env reset")
+        else:
+            _check_context_matches(data.obs["context"][world].astype(np.float32), morph)
     else:
+        ckpt_ctx = data.obs["context"][world].astype(np.float32)
         node_mask = data.obs["node_mask"][world].astype(bool)
         morph = Morphology(
             context=ckpt_ctx, node_mask=node_mask,
@@ -680,15 +711,18 @@ def export_checkpoint(
             group={"robot": g.robot, "task": g.task, "control": g.control, "variant": None,
                    "env_kind": cfg.env.kind},
         )
-    sl = slice(world, world + min(cfg.envs_per_group, 8))
+    if check is None:
+        sl = slice(world, world + min(cfg.envs_per_group, 8))
+        check = (data.obs["tokens"][sl], data.obs["context"][sl, morph.object_node], "checkpoint")
     eval_path = data.run_dir / "eval_summary.json"
     extra = {
         "source": {"run_dir": str(data.run_dir), "step": data.step, "experiment": cfg.name,
-                   "group_index": gi, "config": config.to_dict(cfg)},
+                   "group_index": gi, "config": config.to_dict(cfg), "params": str(data.source),
+                   "check_inputs": check[2]},
         "mjx_eval": json.loads(eval_path.read_text()) if eval_path.is_file() else None,
     }
     return export_policy(
         out, nets=data.nets, params=data.params, morph=morph,
         normalize=cfg.ppo.normalize_observations, obs_mean=data.obs_mean, obs_std=data.obs_std,
-        obs_clip=cfg.ppo.obs_clip, check_tokens=data.obs["tokens"][sl],
-        check_object_context=data.obs["context"][sl, morph.object_node], extra_meta=extra)
+        obs_clip=cfg.ppo.obs_clip, check_tokens=check[0], check_object_context=check[1],
+        extra_meta=extra)
