@@ -107,6 +107,31 @@ def test_formulas_match_robosuite(x64, robot, control):
     assert err.max() < RTOL, f"{robot} {control}: max rel err {err.max():.2e}"
 
 
+# Measured in float32 over the 200 states (session 3): JNT max 1.7e-7; OSC median 4e-7, 99th
+# percentile 2.3e-6 (IIWA) to 7.5e-6 (Sawyer), max 2.8e-6 (IIWA) to 4.7e-5 (Sawyer). The OSC
+# solves with 7x7 / 6x6 SPD systems; with explicit inverses its max was 8.0e-5.
+F32_OSC_MAX = 1e-4
+
+
+@pytest.mark.robosuite
+@pytest.mark.parametrize("control", ["osc", "jnt"])
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_formulas_in_float32(robot, control):
+    """The trainer's dtype: JNT within 1e-5 like float64; OSC within 1e-5 on 99 % of the states
+    and within F32_OSC_MAX on all (float32 rounding through the mass-matrix solves)."""
+    z = _ref(robot)
+    with jax.enable_x64(False):  # also where a module-scoped x64 fixture is active
+        s = jax.tree.map(lambda x: x.astype(jnp.float32), _state_from(z, control))
+        tau = _torques(_arm_ranges(load_scene(robot, "lift")), s, z, control)
+    assert tau.dtype == jnp.float32
+    err = _rel_err(tau, z[f"{control}_tau_raw"])
+    if control == "jnt":
+        assert err.max() < RTOL, f"{robot} jnt float32: max rel err {err.max():.2e}"
+    else:
+        assert np.percentile(err, 99) < RTOL and err.max() < F32_OSC_MAX, (
+            f"{robot} osc float32: p99 {np.percentile(err, 99):.2e}, max {err.max():.2e}")
+
+
 # ----------------------------------------------------------------- exported scene (C MuJoCo)
 def _scene_inputs(scene, spec, z, c, qpos=None, qvel=None):
     """ArmState batch from the exported scene by C MuJoCo (float64) at the oracle's states."""

@@ -438,13 +438,24 @@ def orientation_error(desired: jax.Array, current: jax.Array) -> jax.Array:
     return 0.5 * jnp.sum(jnp.cross(current.T, desired.T), axis=0)
 
 
-def _spd_inv(a: jax.Array) -> jax.Array:
-    # robosuite takes pinv of (J M^-1 J^T); with rcond 1e-15 that is the inverse of this SPD matrix.
-    return jnp.linalg.inv(a)
+def _spd_solve(a: jax.Array, b: jax.Array) -> jax.Array:
+    """a^-1 b for a symmetric positive definite a (Cholesky): robosuite's inv / pinv products.
+
+    robosuite forms M^-1 and pinv(J M^-1 J^T) (rcond 1e-15: the inverse of this SPD matrix)
+    and multiplies; solving with Cholesky factors is the same in exact arithmetic and loses
+    less in float32 (the trainer's dtype), where the explicit inverses cost up to 8e-5 relative
+    torque error on well-conditioned states.
+    """
+    return jax.scipy.linalg.cho_solve(jax.scipy.linalg.cho_factor(a), b)
 
 
 def osc_torque(s: ArmState, cs: ControllerState) -> jax.Array:
-    """OSC_POSE run_controller: unclipped arm torques [7] for the current goal."""
+    """OSC_POSE run_controller: unclipped arm torques [7] for the current goal.
+
+    tau = J^T [L_pos F; L_ori T] + bias + N^T M (kp_n (q0 - q) - kv_n qd), with L_x the inverse
+    of J_x M^-1 J_x^T and N = I - M^-1 J^T L_full J (robosuite's opspace_matrices and
+    nullspace_torques), evaluated by linear solves instead of explicit inverses.
+    """
     kp = OSC_KP
     kd = 2.0 * np.sqrt(kp) * OSC_DAMPING_RATIO
     desired_pos = s.base_pos + s.base_mat @ cs.goal_pos
@@ -453,18 +464,15 @@ def osc_torque(s: ArmState, cs: ControllerState) -> jax.Array:
     ori_err = orientation_error(desired_ori, s.eef_mat)
     force = kp * pos_err - kd * (s.eef_vel[:3] - s.base_vel[:3])
     torque = kp * ori_err - kd * (s.eef_vel[3:] - s.base_vel[3:])
-    m_inv = jnp.linalg.inv(s.mass)
-    j, jp, jr = s.jac, s.jac[:3], s.jac[3:]
-    lam_full = _spd_inv(j @ m_inv @ j.T)
-    lam_pos = _spd_inv(jp @ m_inv @ jp.T)
-    lam_ori = _spd_inv(jr @ m_inv @ jr.T)
-    wrench = jnp.concatenate([lam_pos @ force, lam_ori @ torque])
+    j = s.jac
+    minv_jt = _spd_solve(s.mass, j.T)  # M^-1 J^T [7, 6]
+    a_full = j @ minv_jt  # J M^-1 J^T
+    wrench = jnp.concatenate([_spd_solve(a_full[:3, :3], force), _spd_solve(a_full[3:, 3:], torque)])
     tau = j.T @ wrench + s.bias
-    jbar = m_inv @ j.T @ lam_full
-    null = jnp.eye(s.q.shape[0], dtype=s.q.dtype) - jbar @ j
     kv = 2.0 * np.sqrt(NULLSPACE_KP)
     pose_torque = s.mass @ (NULLSPACE_KP * (cs.q0 - s.q) - kv * s.qd)
-    return tau + null.T @ pose_torque
+    # N^T p = p - J^T L_full (M^-1 J^T)^T p
+    return tau + pose_torque - j.T @ _spd_solve(a_full, minv_jt.T @ pose_torque)
 
 
 def jv_set_goal(cs: ControllerState, action: jax.Array) -> ControllerState:
