@@ -211,6 +211,9 @@ def test_time_limit_checkpoints_and_evaluates(tmp_path, smoke_run, capsys):
     ev = json.loads((run / "eval_summary.json").read_text())
     assert ev["iteration"] == 1 and "eval/success" in ev and "eval/success" in summary
     assert "time limit 1e-06 s reached after iteration 1" in capsys.readouterr().out
+    # The evaluation was compiled in the background thread and that program was used.
+    key = train._eval_inputs(train.build(cfg), cfg, state)[0]
+    assert train._EVAL_COMPILED[key].done() and train._EVAL_COMPILED[key].exception() is None
     with pytest.raises(ConfigError, match="time_limit_s must be positive"):
         config.apply_overrides(SMOKE, ["--run.time-limit-s", "0"])
 

@@ -15,6 +15,7 @@ to an uninterrupted run. See docs/TRAINING.md.
 from __future__ import annotations
 
 import argparse
+import concurrent.futures
 import dataclasses
 import functools
 import json
@@ -138,9 +139,44 @@ def _eval_key(cfg: ExperimentConfig) -> jax.Array:
     return jax.random.fold_in(jax.random.PRNGKey(cfg.seed), 0xE7A1)
 
 
+_EVAL_POOL = concurrent.futures.ThreadPoolExecutor(max_workers=1, thread_name_prefix="eval-compile")
+_EVAL_COMPILED: dict[tuple, concurrent.futures.Future] = {}
+
+
+def _eval_inputs(trainer: Trainer, cfg: ExperimentConfig, state: ppo.TrainState):
+    """(cache key, abstract inputs) of the evaluation for this trainer and state layout."""
+    specs = jax.tree.map(lambda x: jax.ShapeDtypeStruct(x.shape, x.dtype, sharding=x.sharding),
+                         (state.params, state.normalizer, _eval_key(cfg)))
+    key = (id(trainer.evaluate), str(jax.tree.structure(specs)),
+           tuple((x.shape, str(x.dtype), str(x.sharding)) for x in jax.tree.leaves(specs)))
+    return key, specs
+
+
+def precompile_evaluate(trainer: Trainer, cfg: ExperimentConfig, state: ppo.TrainState) -> None:
+    """Starts compiling the evaluation in a background thread (once per trainer and layout).
+
+    The evaluation is its own program (another batch, a whole-episode scan); compiled at the end
+    of training it takes minutes on a GPU, which a run under --run.time-limit-s may not have.
+    Compiled while the first iterations train, that time is hidden; `evaluate` then uses it.
+    """
+    if trainer.evaluate is None:
+        return
+    key, specs = _eval_inputs(trainer, cfg, state)
+    if key not in _EVAL_COMPILED:
+        _EVAL_COMPILED[key] = _EVAL_POOL.submit(lambda: trainer.evaluate.lower(*specs).compile())
+
+
 def evaluate(trainer: Trainer, cfg: ExperimentConfig, state: ppo.TrainState) -> dict[str, float]:
     """Deterministic evaluation (mean actions) over run.eval_episodes episodes."""
-    out = trainer.evaluate(state.params, state.normalizer, _eval_key(cfg))
+    fn = trainer.evaluate
+    pending = _EVAL_COMPILED.get(_eval_inputs(trainer, cfg, state)[0])
+    if pending is not None:
+        try:
+            fn = pending.result()
+        except Exception as e:  # noqa: BLE001  any compile failure: the jitted path reports it
+            logging.getLogger(__name__).warning(
+                "background compile of the evaluation failed (%s); compiling now", type(e).__name__)
+    out = fn(state.params, state.normalizer, _eval_key(cfg))
     out = {k: float(v) for k, v in jax.device_get(out).items()}
     return {k: v for k, v in out.items() if not (k.startswith("eval/") and "/" in k[5:]
             and out.get("eval/episodes/" + k.rsplit("/", 1)[1], 1.0) == 0.0)}
@@ -199,6 +235,8 @@ def train(
     total = cfg.ppo.num_iterations
     stop = total if cfg.run.stop_after is None else min(total, start + cfg.run.stop_after)
     steps = cfg.ppo.steps_per_iteration
+    if (stop == total or cfg.run.time_limit_s is not None or cfg.run.eval_every) and jax.process_count() == 1:
+        precompile_evaluate(trainer, cfg, state)  # overlaps the first iterations
     logger = (logging_utils.MetricsLogger(
         run_dir, tensorboard=cfg.run.tensorboard, start_iteration=start, start_step=start * steps
     ) if primary else logging_utils.NullLogger())
