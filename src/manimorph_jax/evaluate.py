@@ -509,7 +509,8 @@ def _build_evaluator(env_cfg: Any, ppo_cfg: Any, net_cfg: Any, worlds_per_group:
 
 
 def evaluate_state(evaluator: Evaluator, state: Any, key: jax.Array, episodes: int,
-                   modes: Sequence[str] = MODES) -> dict[str, list[dict[str, Any]]]:
+                   modes: Sequence[str] = MODES, log: Callable[[str], None] | None = None
+                   ) -> dict[str, list[dict[str, Any]]]:
     """Per-mode, per-group summaries of a policy.
 
     Args:
@@ -518,6 +519,7 @@ def evaluate_state(evaluator: Evaluator, state: Any, key: jax.Array, episodes: i
       key: PRNG key; mode i uses fold_in(key, i).
       episodes: episodes per group.
       modes: subset of MODES.
+      log: called with a progress line before and after each mode (the CLI prints them).
 
     Returns:
       mode -> summary rows (see summarize_groups), each with "mode" added.
@@ -529,9 +531,16 @@ def evaluate_state(evaluator: Evaluator, state: Any, key: jax.Array, episodes: i
             raise ValueError(f"unknown mode {mode!r}; valid: {', '.join(MODES)}")
         noise = jnp.asarray(1.0 if mode == "stochastic" else 0.0, jnp.float32)
         params = (net_params, normalizer, noise)
+        t0 = time.perf_counter()
+        if log:
+            log(f"{mode}: {episodes} episodes per group, {len(evaluator.slices)} groups, "
+                f"{evaluator.episode_length} steps each" + ("" if i else " (first call compiles)"))
         rows, _ = evaluate_policy(evaluator.rollout, params, jax.random.fold_in(key, i),
                                   evaluator.slices, episodes)
         out[mode] = [{"mode": mode, **r} for r in rows]
+        if log:
+            mean = sum(r["success"] for r in rows) / max(len(rows), 1)
+            log(f"{mode}: done in {time.perf_counter() - t0:.1f} s, mean success {mean:.3f}")
     return out
 
 
@@ -614,7 +623,8 @@ def main(argv: list[str] | None = None) -> int:
         ev = build_evaluator(loaded.cfg, worlds, args.episode_length)
         seed = loaded.cfg.seed if args.seed is None else args.seed
         key = jax.random.fold_in(jax.random.PRNGKey(seed), 0xE7A1)
-        by_mode = evaluate_state(ev, loaded, key, args.episodes, modes)
+        by_mode = evaluate_state(ev, loaded, key, args.episodes, modes,
+                                 log=lambda m: print(m, file=sys.stderr, flush=True))
         wall = time.perf_counter() - t0
     except (ConfigError, checkpoint.CheckpointError) as e:
         print(f"error: {e}", file=sys.stderr)
