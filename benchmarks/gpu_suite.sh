@@ -1,0 +1,49 @@
+#!/bin/bash
+# The GPU benchmarks still missing from BENCHMARKS.md, in priority order, in one command:
+#
+#   bash benchmarks/gpu_suite.sh [OUTDIR] [STAGE ...]      (DRY=1 prints the commands only)
+#
+# Stages (default: all, in this order), each under its own time limit (seconds, env vars):
+#   physics  bench_physics.py, all 12 task scenes at 16384 worlds, default solver caps  (T_PHYS=900)
+#   env      bench_env.py, 12 groups (multi_osc), 8192 worlds                             (T_ENV=240)
+#   train    bench_train.py, multi_osc at 8192 worlds, 2 timed iterations                 (T_TRAIN=360)
+#   eval     bench_eval.py, multi_osc, 1000 episodes per scene of 100 steps              (T_EVAL=300)
+#   lift     sawyer_lift_osc training with --run.time-limit-s $LIFT_S (default 420)      (T_LIFT=560)
+# A stage killed at its limit keeps what it wrote (bench_physics writes after every scene).
+# Results land in OUTDIR (default benchmarks/results/gpu_<UTC date>), with one log per stage.
+set -u
+OUT_DIR=${1:-benchmarks/results/gpu_$(date -u +%Y%m%d)}
+shift || true
+STAGES=${*:-physics env train eval lift}
+mkdir -p "$OUT_DIR"
+export PYTHONUNBUFFERED=1
+run() {  # run NAME LIMIT CMD...
+    local name=$1 limit=$2; shift 2
+    echo "== $name (limit ${limit} s): $*" | tee -a "$OUT_DIR/suite.log"
+    [ -n "${DRY:-}" ] && return 0
+    local t0=$SECONDS
+    timeout "$limit" "$@" > "$OUT_DIR/$name.log" 2>&1
+    local rc=$?
+    echo "   rc $rc after $((SECONDS - t0)) s; tail:" | tee -a "$OUT_DIR/suite.log"
+    grep -v -i -E "warp|deprecat" "$OUT_DIR/$name.log" | tail -8 | tee -a "$OUT_DIR/suite.log"
+}
+PY=${PY:-python3}
+for s in $STAGES; do
+    case $s in
+    physics) run physics "${T_PHYS:-900}" $PY benchmarks/bench_physics.py --batches 16384 --steps 100 \
+                 --c-steps 1000 --out "$OUT_DIR/physics" \
+                 --scenes Jaco_Lift Jaco_Door Jaco_Wipe IIWA_Lift IIWA_Door IIWA_Wipe Kinova3_Lift \
+                 Kinova3_Door Kinova3_Wipe Sawyer_Lift Sawyer_Door Sawyer_Wipe ;;
+    env)     run env "${T_ENV:-240}" $PY benchmarks/bench_env.py --batch 8192 --steps 20 --out "$OUT_DIR/bench_env" ;;
+    train)   run train "${T_TRAIN:-360}" $PY benchmarks/bench_train.py --exp multi_osc --num-envs 8192 \
+                 --iterations 2 --out "$OUT_DIR/bench_train" ;;
+    eval)    run eval "${T_EVAL:-300}" $PY benchmarks/bench_eval.py --exp multi_osc --episodes 1000 \
+                 --episode-length 100 --out "$OUT_DIR/bench_eval" ;;
+    lift)    run lift "${T_LIFT:-560}" $PY -m manimorph_jax.train --exp sawyer_lift_osc --name gpu_suite \
+                 --run.out-dir "$OUT_DIR/runs" --run.tensorboard false --run.time-limit-s "${LIFT_S:-420}" \
+                 --run.eval-episodes 64 --run.log-every 5 --run.checkpoint-every 20 --ppo.num-envs 4096 \
+                 --ppo.unroll-length 16 --ppo.num-timesteps 400000000 --ppo.lr-schedule constant \
+                 --env.episode-length 200 ;;
+    *) echo "unknown stage '$s'; valid: physics env train eval lift" >&2; exit 2 ;;
+    esac
+done
