@@ -21,6 +21,7 @@ import functools
 import json
 import logging
 import sys
+import threading
 import time
 from pathlib import Path
 from typing import Any, NamedTuple
@@ -139,8 +140,21 @@ def _eval_key(cfg: ExperimentConfig) -> jax.Array:
     return jax.random.fold_in(jax.random.PRNGKey(cfg.seed), 0xE7A1)
 
 
-_EVAL_POOL = concurrent.futures.ThreadPoolExecutor(max_workers=1, thread_name_prefix="eval-compile")
 _EVAL_COMPILED: dict[tuple, concurrent.futures.Future] = {}
+
+
+def _in_background(fn) -> concurrent.futures.Future:
+    """fn() on a daemon thread (an interrupted run does not wait at exit for a compile)."""
+    fut: concurrent.futures.Future = concurrent.futures.Future()
+
+    def work():
+        try:
+            fut.set_result(fn())
+        except BaseException as e:  # noqa: BLE001  handed to whoever waits for the result
+            fut.set_exception(e)
+
+    threading.Thread(target=work, name="eval-compile", daemon=True).start()
+    return fut
 
 
 def _eval_inputs(trainer: Trainer, cfg: ExperimentConfig, state: ppo.TrainState):
@@ -163,7 +177,7 @@ def precompile_evaluate(trainer: Trainer, cfg: ExperimentConfig, state: ppo.Trai
         return
     key, specs = _eval_inputs(trainer, cfg, state)
     if key not in _EVAL_COMPILED:
-        _EVAL_COMPILED[key] = _EVAL_POOL.submit(lambda: trainer.evaluate.lower(*specs).compile())
+        _EVAL_COMPILED[key] = _in_background(lambda: trainer.evaluate.lower(*specs).compile())
 
 
 def evaluate(trainer: Trainer, cfg: ExperimentConfig, state: ppo.TrainState) -> dict[str, float]:
