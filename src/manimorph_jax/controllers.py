@@ -595,8 +595,10 @@ def physics_substep(
     d = mjx.fwd_velocity(m, d)
     d = mjx.sensor_vel(m, d)
     s = arm_state(m, d, spec)
-    cs_goal = set_goal(control, spec, s, cs, arm_action, grip_action)
-    cs = jax.tree_util.tree_map(lambda a, b: jnp.where(first, a, b), cs_goal, cs)
+    # A real branch: `first` comes from the substep loop's counter, unbatched under vmap, so the
+    # goal is computed once per control step rather than on every substep.
+    cs = jax.lax.cond(first, lambda c: set_goal(control, spec, s, c, arm_action, grip_action),
+                      lambda c: c, cs)
     ctrl, cs = compute_ctrl(control, m, spec, s, cs, d.ctrl)
     d = d.replace(ctrl=ctrl)
     d = mjx.fwd_actuation(m, d)

@@ -524,6 +524,12 @@ def _policy_params(policy: Any, leaves, treedef, where: Path, family: str) -> An
     return jax.tree_util.tree_unflatten(treedef, out)
 
 
+def _load_policy(policy_file: Path, leaves, treedef, family: str, f_obs: int, n: int):
+    """(params in the config's structure, normaliser, iteration) of a run's policy file."""
+    params, norm, iteration = checkpoint.load_policy(policy_file, ppo.init_normalizer(f_obs, n))
+    return _policy_params(params, leaves, treedef, policy_file, family), norm, iteration
+
+
 def _abstract_params(cfg: Any, n: int, f_obs: int, f_ctx: int):
     """(networks, flattened abstract params with paths, treedef) of a run's network config."""
     nets = make_networks(cfg.net, f_obs=f_obs, f_ctx=f_ctx, num_tasks=len(layout.TASKS))
@@ -541,12 +547,11 @@ def _read_policy_only(cfg: Any, run_dir: Path, policy_file: Path) -> CheckpointD
     from manimorph_jax import graph
 
     nets, leaves, treedef = _abstract_params(cfg, layout.N_MAX, graph.F_OBS, graph.F_CTX)
-    p_params, p_norm, iteration = checkpoint.load_policy(
-        policy_file, ppo.init_normalizer(graph.F_OBS, layout.N_MAX))
+    params, norm, iteration = _load_policy(policy_file, leaves, treedef, cfg.net.family,
+                                           graph.F_OBS, layout.N_MAX)
     return CheckpointData(
-        cfg=cfg, run_dir=run_dir, step=int(iteration),
-        params=_policy_params(p_params, leaves, treedef, policy_file, cfg.net.family),
-        obs_mean=np.array(p_norm.mean, np.float32), obs_std=np.array(p_norm.std, np.float32),
+        cfg=cfg, run_dir=run_dir, step=int(iteration), params=params,
+        obs_mean=np.array(norm.mean, np.float32), obs_std=np.array(norm.std, np.float32),
         obs=None, nets=nets, source=policy_file)
 
 
@@ -609,9 +614,9 @@ def read_checkpoint(path: str | Path, step: int | None = None) -> CheckpointData
     nets, leaves, treedef = _abstract_params(cfg, n, f_obs, f_ctx)
     policy = None
     if requested is None and policy_file.is_file():
-        p_params, p_norm, iteration = checkpoint.load_policy(policy_file, ppo.init_normalizer(f_obs, n))
+        params, norm, iteration = _load_policy(policy_file, leaves, treedef, cfg.net.family, f_obs, n)
         if iteration == step:
-            policy = (_policy_params(p_params, leaves, treedef, policy_file, cfg.net.family), p_norm)
+            policy = (params, norm)
     if policy is None:
         param_keys = [_stored_name(i, p) for i, (p, _) in enumerate(leaves)]
         for key, (_, spec) in zip(param_keys, leaves):

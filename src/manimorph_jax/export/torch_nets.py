@@ -396,41 +396,36 @@ def _apply_decoder(layers: list[tuple[torch.Tensor, torch.Tensor]], x: torch.Ten
 # ----------------------------------------------------------------------------- trunks
 
 
-class ManiMorphTrunk(nn.Module):
-    """manimorph.ManiMorphTrunk (ManiMorph and All Nodes)."""
+class _HyperTrunk(nn.Module):
+    """The body ManiMorph and ModuMorph share: per-node weights generated from the context.
 
-    def __init__(self, cfg: NetConfig, out_dim: int):
+    Subclasses set context_encoder, hn_embed, hn_decoder_<i> (n_decoder), attention_context,
+    film (or None), encoder and object_encoder (or None); this __init__ sets those they share.
+    """
+
+    def __init__(self, cfg: NetConfig, out_dim: int, embed_in: int):
         super().__init__()
         self.cfg = cfg
         d_dec = cfg.d_model + (cfg.object_hidden[-1] if cfg.late_fusion else 0)
         self.context_encoder = ContextEncoder(cfg.f_ctx, cfg.context_dim, cfg.context_layers)
-        self.hn_embed = HyperLinear(cfg.context_dim, cfg.f_obs, cfg.d_model)
+        self.hn_embed = HyperLinear(cfg.context_dim, embed_in, cfg.d_model)
         for name, layer in _hyper_decoder(cfg, d_dec, out_dim).items():
             self.add_module(name, layer)
         self.n_decoder = len(cfg.decoder_hidden) + 1
-        self.attention_context = (
-            ContextEncoder(cfg.f_ctx, cfg.d_model, 2) if cfg.context_attention else None
-        )
-        self.film = TaskFiLM(cfg) if cfg.film else None
-        self.encoder = Encoder(cfg.d_model, cfg.num_layers, cfg.num_heads, cfg.ff_dim,
-                               cfg.d_model if cfg.context_attention else None)
         self.object_encoder = (
             ObjectEncoder(cfg.f_obs + cfg.f_ctx, cfg.object_hidden) if cfg.late_fusion else None
         )
 
-    def forward(self, tokens, context, node_mask, task_id):
-        """Returns out [..., M, out_dim] (zero off the graph) and graph_mask [..., M]."""
+    def _hyper_forward(self, x, context, mask, obj, task_id):
+        """Hyper-embed x, encode, (FiLM), (late-fuse the object), hyper-decode; zero off the graph."""
         cfg = self.cfg
-        tokens, context, mask, obj = node_inputs(tokens, context, node_mask, cfg.late_fusion,
-                                                 cfg.max_nodes)
-        n = tokens.shape[-2]
         keep = mask[..., None]
         c = self.context_encoder(context)
         c = torch.where(keep, c, torch.zeros_like(c))
         embed = self.hn_embed(c)
         decoder = [getattr(self, f"hn_decoder_{i}")(c) for i in range(self.n_decoder)]
         attn_context = self.attention_context(context) if self.attention_context is not None else None
-        h = apply_generated(embed, tokens)
+        h = apply_generated(embed, x)
         if cfg.embed_scale:
             h = h * math.sqrt(cfg.d_model)
         h = torch.where(keep, h, torch.zeros_like(h))
@@ -439,50 +434,46 @@ class ManiMorphTrunk(nn.Module):
             gamma, beta = self.film(c, mask, task_id)
             h = gamma[..., None, :] * h + beta[..., None, :]
         if self.object_encoder is not None:
-            h = torch.cat([h, self.object_encoder(obj, n)], dim=-1)
+            h = torch.cat([h, self.object_encoder(obj, x.shape[-2])], dim=-1)
         out = _apply_decoder(decoder, h)
         return torch.where(keep, out, torch.zeros_like(out)), mask
 
 
-class ModuMorphTrunk(nn.Module):
+class ManiMorphTrunk(_HyperTrunk):
+    """manimorph.ManiMorphTrunk (ManiMorph and All Nodes)."""
+
+    def __init__(self, cfg: NetConfig, out_dim: int):
+        super().__init__(cfg, out_dim, cfg.f_obs)
+        self.attention_context = (
+            ContextEncoder(cfg.f_ctx, cfg.d_model, 2) if cfg.context_attention else None
+        )
+        self.film = TaskFiLM(cfg) if cfg.film else None
+        self.encoder = Encoder(cfg.d_model, cfg.num_layers, cfg.num_heads, cfg.ff_dim,
+                               cfg.d_model if cfg.context_attention else None)
+
+    def forward(self, tokens, context, node_mask, task_id):
+        """Returns out [..., M, out_dim] (zero off the graph) and graph_mask [..., M]."""
+        cfg = self.cfg
+        tokens, context, mask, obj = node_inputs(tokens, context, node_mask, cfg.late_fusion,
+                                                 cfg.max_nodes)
+        return self._hyper_forward(tokens, context, mask, obj, task_id)
+
+
+class ModuMorphTrunk(_HyperTrunk):
     """modumorph.ModuMorphTrunk."""
 
     def __init__(self, cfg: NetConfig, out_dim: int):
-        super().__init__()
-        self.cfg = cfg
-        d_dec = cfg.d_model + (cfg.object_hidden[-1] if cfg.late_fusion else 0)
-        self.context_encoder = ContextEncoder(cfg.f_ctx, cfg.context_dim, cfg.context_layers)
-        self.hn_embed = HyperLinear(cfg.context_dim, cfg.f_obs + cfg.num_tasks, cfg.d_model)
-        for name, layer in _hyper_decoder(cfg, d_dec, out_dim).items():
-            self.add_module(name, layer)
-        self.n_decoder = len(cfg.decoder_hidden) + 1
+        super().__init__(cfg, out_dim, cfg.f_obs + cfg.num_tasks)
         self.attention_context = ContextEncoder(cfg.f_ctx, cfg.d_model, cfg.attention_context_layers)
+        self.film = None
         self.encoder = Encoder(cfg.d_model, cfg.num_layers, cfg.num_heads, cfg.ff_dim, cfg.d_model)
-        self.object_encoder = (
-            ObjectEncoder(cfg.f_obs + cfg.f_ctx, cfg.object_hidden) if cfg.late_fusion else None
-        )
 
     def forward(self, tokens, context, node_mask, task_id):
         cfg = self.cfg
         tokens, context, mask, obj = node_inputs(tokens, context, node_mask, cfg.late_fusion,
                                                  cfg.max_nodes)
-        n = tokens.shape[-2]
-        keep = mask[..., None]
-        x = torch.cat([tokens, task_one_hot(task_id, cfg.num_tasks, n)], dim=-1)
-        c = self.context_encoder(context)
-        c = torch.where(keep, c, torch.zeros_like(c))
-        embed = self.hn_embed(c)
-        decoder = [getattr(self, f"hn_decoder_{i}")(c) for i in range(self.n_decoder)]
-        attn_context = self.attention_context(context)
-        h = apply_generated(embed, x)
-        if cfg.embed_scale:
-            h = h * math.sqrt(cfg.d_model)
-        h = torch.where(keep, h, torch.zeros_like(h))
-        h = self.encoder(h, mask, attn_context)
-        if self.object_encoder is not None:
-            h = torch.cat([h, self.object_encoder(obj, n)], dim=-1)
-        out = _apply_decoder(decoder, h)
-        return torch.where(keep, out, torch.zeros_like(out)), mask
+        x = torch.cat([tokens, task_one_hot(task_id, cfg.num_tasks, tokens.shape[-2])], dim=-1)
+        return self._hyper_forward(x, context, mask, obj, task_id)
 
 
 class MetaMorphTrunk(nn.Module):
