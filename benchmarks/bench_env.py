@@ -4,7 +4,8 @@
     .venv/bin/python benchmarks/bench_env.py --groups osc:Sawyer_lift --batch 4 --steps 2 --substeps 2
 
 Measures, on whatever device JAX uses:
-  - compile time of the jitted multi-env step (and of the pure-physics step);
+  - compile time of the jitted env rollout (a scan of multi-env steps, the step compiled once)
+    and of the pure-physics rollout, compiled at once in threads;
   - env steps/s: a jitted lax.scan of `steps` multi-env steps (random actions drawn inside jit,
     auto-resets included), batch B over all groups;
   - physics steps/s: the same scenes and per-group batches, `substeps` x mjx.step per control
@@ -17,6 +18,7 @@ benchmarks/results/robosuite_cpu.json when that file exists.
 from __future__ import annotations
 
 import argparse
+import concurrent.futures
 import json
 import pathlib
 import platform
@@ -39,37 +41,23 @@ def _block(x):
     return jax.tree_util.tree_map(lambda a: a.block_until_ready() if hasattr(a, "block_until_ready") else a, x)
 
 
-def bench_env(me: menv.MultiEnv, steps: int, key):
-    def rollout(state, key):
+def env_programs(me: menv.MultiEnv, steps: int, substeps: int, key) -> tuple[dict, dict]:
+    """Lowered programs (abstract shapes only) and their inputs:
+      reset(key) -> state;
+      env(state, key): a scan of `steps` multi-env steps, random actions drawn inside jit;
+      physics(datas, key): the same groups' scenes and batches, `substeps` x mjx.step per control
+        step with a random ctrl, no controller/obs/reward/reset: the bound for the env.
+    """
+    models = [g.env.mjx_model for g in me.groups]
+
+    def env_rollout(state, key):
         def body(s, k):
             a = jax.random.uniform(k, (me.batch, N_MAX, A_SLOT), minval=-1.0, maxval=1.0)
             s = me.step(s, a)
             return s, s.reward.mean()
         return jax.lax.scan(body, state, jax.random.split(key, steps))
 
-    k0, k1, k2 = jax.random.split(key, 3)
-    t = time.perf_counter()
-    reset = jax.jit(me.reset).lower(k0).compile()
-    t_reset = time.perf_counter() - t
-    state = _block(reset(k0))
-    t = time.perf_counter()
-    step_c = jax.jit(me.step).lower(state, jnp.zeros((me.batch, N_MAX, A_SLOT))).compile()
-    t_step = time.perf_counter() - t
-    del step_c
-    run = jax.jit(rollout).lower(state, k1).compile()
-    state, _ = _block(run(state, k1))  # warm-up
-    t = time.perf_counter()
-    state, r = _block(run(state, k2))
-    dt = time.perf_counter() - t
-    return {"compile_reset_s": t_reset, "compile_step_s": t_step, "env_steps_per_s": me.batch * steps / dt,
-            "rollout_s": dt, "mean_reward": float(r.mean()), "state": state}
-
-
-def bench_physics(me: menv.MultiEnv, state: menv.MultiState, steps: int, substeps: int, key):
-    """Pure physics of the same groups: substeps x mjx.step per control step, random ctrl."""
-    models = [g.env.mjx_model for g in me.groups]
-
-    def step_all(datas, key):
+    def physics_step(datas, key):
         keys = jax.random.split(key, len(datas))
         out = []
         for m, d, k in zip(models, datas, keys):
@@ -83,22 +71,31 @@ def bench_physics(me: menv.MultiEnv, state: menv.MultiState, steps: int, substep
             out.append(jax.vmap(one)(d, ctrl))
         return tuple(out)
 
-    def rollout(datas, key):
+    def physics_rollout(datas, key):
         def body(ds, k):
-            return step_all(ds, k), None
+            return physics_step(ds, k), None
         return jax.lax.scan(body, datas, jax.random.split(key, steps))[0]
 
+    k0, k1, k2 = jax.random.split(key, 3)
+    reset = jax.jit(me.reset)
+    state = jax.eval_shape(reset, k0)
     datas = tuple(g.data for g in state.groups)
-    k1, k2 = jax.random.split(key)
+    lowered = {"reset": reset.lower(k0), "env": jax.jit(env_rollout).lower(state, k1),
+               "physics": jax.jit(physics_rollout).lower(datas, k2)}
+    return lowered, {"k0": k0, "k1": k1, "k2": k2}
+
+
+def compile_all(lowered: dict) -> tuple[dict, dict, float]:
+    """Compiles the programs at once in threads (XLA releases the GIL while it compiles).
+    Returns (compiled, seconds each in its own thread, wall seconds)."""
+    def one(item):
+        t = time.perf_counter()
+        return item[0], item[1].compile(), time.perf_counter() - t
+
     t = time.perf_counter()
-    jax.jit(step_all).lower(datas, k1).compile()
-    t_compile = time.perf_counter() - t
-    run = jax.jit(rollout).lower(datas, k1).compile()
-    datas = _block(run(datas, k1))
-    t = time.perf_counter()
-    _block(run(datas, k2))
-    dt = time.perf_counter() - t
-    return {"compile_step_s": t_compile, "physics_steps_per_s": me.batch * steps / dt, "rollout_s": dt}
+    with concurrent.futures.ThreadPoolExecutor(len(lowered)) as pool:
+        done = list(pool.map(one, lowered.items()))
+    return ({n: c for n, c, _ in done}, {n: s for n, _, s in done}, time.perf_counter() - t)
 
 
 def main(argv=None) -> int:
@@ -125,9 +122,30 @@ def main(argv=None) -> int:
     me = menv.make_multi_env(groups, args.batch, cfg)
     t_build = time.perf_counter() - t
     key = jax.random.PRNGKey(args.seed)
-    ke, kp = jax.random.split(key)
-    env_res = bench_env(me, args.steps, ke)
-    phys = bench_physics(me, env_res.pop("state"), args.steps, args.substeps, kp)
+    t = time.perf_counter()
+    lowered, keys = env_programs(me, args.steps, args.substeps, key)
+    t_lower = time.perf_counter() - t
+    print(f"lowered reset, env rollout and physics rollout in {t_lower:.1f} s; compiling them "
+          "at once", flush=True)
+    compiled, compile_s, compile_wall = compile_all(lowered)
+    print(f"compiled in {compile_wall:.1f} s: " + ", ".join(f"{n} {v:.1f} s" for n, v in compile_s.items()),
+          flush=True)
+    state = _block(compiled["reset"](keys["k0"]))
+    state, _ = _block(compiled["env"](state, keys["k1"]))  # warm-up
+    t = time.perf_counter()
+    state, r = _block(compiled["env"](state, keys["k2"]))
+    dt_env = time.perf_counter() - t
+    datas = tuple(g.data for g in state.groups)
+    datas = _block(compiled["physics"](datas, keys["k1"]))  # warm-up
+    t = time.perf_counter()
+    _block(compiled["physics"](datas, keys["k2"]))
+    dt_phys = time.perf_counter() - t
+    env_res = {"compile_reset_s": compile_s["reset"], "compile_env_rollout_s": compile_s["env"],
+               "compile_wall_s": compile_wall, "lower_s": t_lower,
+               "env_steps_per_s": me.batch * args.steps / dt_env, "rollout_s": dt_env,
+               "mean_reward": float(r.mean())}
+    phys = {"compile_rollout_s": compile_s["physics"],
+            "physics_steps_per_s": me.batch * args.steps / dt_phys, "rollout_s": dt_phys}
     dev = jax.devices()[0]
     res = {
         "groups": me.describe(), "group_set": groups, "batch": me.batch, "steps": args.steps,
@@ -142,9 +160,10 @@ def main(argv=None) -> int:
     rows = [
         ("device", res["device"]),
         ("groups / batch", f"{len(me.groups)} ({groups}) / {me.batch}"),
-        ("compile multi-env step (s)", f"{env_res['compile_step_s']:.1f}"),
+        ("compile multi-env rollout (s)", f"{env_res['compile_env_rollout_s']:.1f}"),
         ("compile reset (s)", f"{env_res['compile_reset_s']:.1f}"),
-        ("compile physics step (s)", f"{phys['compile_step_s']:.1f}"),
+        ("compile physics rollout (s)", f"{phys['compile_rollout_s']:.1f}"),
+        ("compile wall, all at once (s)", f"{env_res['compile_wall_s']:.1f}"),
         ("env steps/s", f"{env_res['env_steps_per_s']:.0f}"),
         ("physics steps/s (same scenes, batch)", f"{phys['physics_steps_per_s']:.0f}"),
         ("ratio env / physics", f"{res['ratio_env_over_physics']:.3f}"),

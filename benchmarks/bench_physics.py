@@ -38,6 +38,7 @@ class BenchConfig:
     seed: int = 0
     iterations: int | None = 8  # None: the scene's 50 (the envs use env.SOLVER_CAPS)
     ls_iterations: int | None = 8
+    compile_threads: int = 1
 
 
 def _parse(argv) -> BenchConfig:
@@ -55,10 +56,13 @@ def _parse(argv) -> BenchConfig:
                    help="MJX Newton iteration cap (default: the envs' SOLVER_CAPS; 'scene': 50)")
     p.add_argument("--ls-iterations", type=env_lib.parse_cap, default=env_lib.SOLVER_CAPS[1],
                    help="MJX line-search iteration cap (default: the envs'; 'scene': 50)")
+    p.add_argument("--compile-threads", type=int, default=min(8, os.cpu_count() or 1),
+                   help="programs compiled at once (default: min(8, CPUs)); the table's compile "
+                        "times are each program's own, inflated when threads share the CPUs")
     a = p.parse_args(argv)
     return BenchConfig(scenes=tuple(a.scenes), batches=tuple(a.batches), steps=a.steps,
                        c_steps=a.c_steps, out=a.out, seed=a.seed, iterations=a.iterations,
-                       ls_iterations=a.ls_iterations)
+                       ls_iterations=a.ls_iterations, compile_threads=a.compile_threads)
 
 
 def _scene(name: str):
@@ -88,9 +92,13 @@ def bench_c(scene, steps: int) -> float:
     return steps / (time.perf_counter() - t0)
 
 
-def bench_mjx(scene, batch: int, steps: int, seed: int, iterations: int | None = None,
-              ls_iterations: int | None = None) -> dict[str, float]:
-    """Compile time and steps/s of `steps` batched mjx.step calls in one jitted scan."""
+def mjx_programs(scene, batch: int, steps: int, seed: int, iterations: int | None = None,
+                 ls_iterations: int | None = None):
+    """(init, rollout) lowered for `batch` worlds: init(key) -> data, rollout(data) -> data.
+
+    Lowering uses abstract shapes only, so programs for many scenes can be lowered and compiled
+    before any of their (large) batched data exists on the device.
+    """
     import jax
     import jax.numpy as jnp
     import mujoco
@@ -115,24 +123,46 @@ def bench_mjx(scene, batch: int, steps: int, seed: int, iterations: int | None =
             return mjx.step(mx, dx.replace(ctrl=ctrl(dx))), None
         return jax.lax.scan(body, dx, None, length=steps)[0]
 
+    def init(key):
+        qpos0 = jnp.asarray(sp.init_qpos)
+        noise = 1e-3 * jax.random.normal(key, (batch, len(sp.arm_qpos_adr)))
+        qpos = jnp.tile(qpos0, (batch, 1)).at[:, sp.arm_qpos_adr].add(noise)
+        return jax.vmap(lambda q: mjx.forward(mx, mjx.make_data(mx).replace(qpos=q)))(qpos)
+
     key = jax.random.PRNGKey(seed)
-    qpos0 = jnp.asarray(sp.init_qpos)
-    noise = 1e-3 * jax.random.normal(key, (batch, len(sp.arm_qpos_adr)))
-    qpos = jnp.tile(qpos0, (batch, 1)).at[:, sp.arm_qpos_adr].add(noise)
-    dx0 = jax.vmap(lambda q: mjx.forward(mx, mjx.make_data(mx).replace(qpos=q)))(qpos)
-    fn = jax.jit(jax.vmap(rollout))
-    t0 = time.perf_counter()
-    compiled = fn.lower(dx0).compile()
-    compile_s = time.perf_counter() - t0
-    out = compiled(dx0)  # warm-up run
+    init_j, run_j = jax.jit(init), jax.jit(jax.vmap(rollout))
+    return init_j.lower(key), run_j.lower(jax.eval_shape(init_j, key)), key
+
+
+def compile_all(lowered: dict, threads: int) -> tuple[dict, float]:
+    """Compiles every lowered program, `threads` at a time (XLA releases the GIL while it
+    compiles). Returns ({name: (compiled, seconds in its own thread)}, wall seconds)."""
+    import concurrent.futures
+
+    def one(item):
+        name, low = item
+        t = time.perf_counter()
+        c = low.compile()
+        return name, (c, time.perf_counter() - t)
+
+    t = time.perf_counter()
+    with concurrent.futures.ThreadPoolExecutor(max(1, threads)) as pool:
+        out = dict(pool.map(one, lowered.items()))
+    return out, time.perf_counter() - t
+
+
+def time_mjx(init_c, run_c, key) -> dict:
+    """Steps/s of one compiled rollout (after a warm-up run) from init_c(key)."""
+    import jax
+    import jax.numpy as jnp
+
+    out = run_c(init_c(key))  # warm-up run
     jax.block_until_ready(out)
     t0 = time.perf_counter()
-    out = compiled(out)
+    out = run_c(out)
     jax.block_until_ready(out)
     run_s = time.perf_counter() - t0
-    finite = bool(jnp.isfinite(out.qpos).all())
-    return {"compile_s": compile_s, "run_s": run_s, "steps_per_s": batch * steps / run_s,
-            "finite": finite}
+    return {"run_s": run_s, "finite": bool(jnp.isfinite(out.qpos).all())}
 
 
 def _markdown(rows: list[dict], meta: dict) -> str:
@@ -140,7 +170,10 @@ def _markdown(rows: list[dict], meta: dict) -> str:
     head = ("| scene | pairs | C MuJoCo steps/s | "
             + " | ".join(f"MJX B={b} steps/s (compile s)" for b in batches) + " |")
     lines = [f"Physics throughput, {meta['device']} ({meta['when']}); MJX steps per timed scan: "
-             f"{meta['steps']}; command: `{meta['command']}`", "", head,
+             f"{meta['steps']}; command: `{meta['command']}`",
+             f"All programs compiled in {meta.get('compile_wall_s', float('nan')):.0f} s wall, "
+             f"{meta.get('compile_threads', 1)} at a time (a cell's compile time is its own, "
+             "inflated when compiles share the CPUs).", "", head,
              "|" + "---|" * (3 + len(batches))]
     for r in rows:
         cells = [r["scene"], str(r["pairs"]), f"{r['c_steps_per_s']:.0f}"]
@@ -180,17 +213,32 @@ def main(argv: list[str] | None = None) -> int:
             "c_steps": cfg.c_steps, "iterations": cfg.iterations,
             "ls_iterations": cfg.ls_iterations, "command": " ".join([sys.executable] + sys.argv)}
     rows = []
-    for name in names:
-        scene = _scene(name)
-        row = {"scene": name,
-               "pairs": len(list(collision_driver.geom_pairs(scene.mj_model))),
-               "c_steps_per_s": bench_c(scene, cfg.c_steps), "mjx": {}}
+    scene_objs = {name: _scene(name) for name in names}
+    for name, scene in scene_objs.items():  # C MuJoCo first: the compile threads would slow it
+        rows.append({"scene": name,
+                     "pairs": len(list(collision_driver.geom_pairs(scene.mj_model))),
+                     "c_steps_per_s": bench_c(scene, cfg.c_steps), "mjx": {}})
+    t = time.perf_counter()
+    lowered, keys = {}, {}
+    for name, scene in scene_objs.items():
         for b in cfg.batches:
-            r = bench_mjx(scene, b, cfg.steps, cfg.seed, cfg.iterations, cfg.ls_iterations)
-            row["mjx"][str(b)] = r
-            print(f"{name} B={b}: {r['steps_per_s']:.3g} steps/s, compile {r['compile_s']:.1f} s",
-                  file=sys.stderr, flush=True)
-        rows.append(row)
+            init_l, run_l, keys[name, b] = mjx_programs(scene, b, cfg.steps, cfg.seed,
+                                                        cfg.iterations, cfg.ls_iterations)
+            lowered[name, b, "init"], lowered[name, b, "run"] = init_l, run_l
+    meta["lower_s"] = time.perf_counter() - t
+    print(f"lowered {len(lowered)} programs in {meta['lower_s']:.1f} s; compiling "
+          f"{cfg.compile_threads} at a time", file=sys.stderr, flush=True)
+    compiled, meta["compile_wall_s"] = compile_all(lowered, cfg.compile_threads)
+    meta["compile_threads"] = cfg.compile_threads
+    print(f"compiled in {meta['compile_wall_s']:.1f} s", file=sys.stderr, flush=True)
+    for row in rows:
+        name = row["scene"]
+        for b in cfg.batches:
+            run_c, compile_s = compiled[name, b, "run"]
+            r = time_mjx(compiled[name, b, "init"][0], run_c, keys[name, b])
+            row["mjx"][str(b)] = {"compile_s": compile_s, "steps_per_s": b * cfg.steps / r["run_s"], **r}
+            print(f"{name} B={b}: {row['mjx'][str(b)]['steps_per_s']:.3g} steps/s, compile "
+                  f"{compile_s:.1f} s", file=sys.stderr, flush=True)
         md = _write(rows, meta, cfg.out)  # after every scene: a killed run keeps what it measured
     print(md)
     return 0

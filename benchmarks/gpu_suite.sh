@@ -30,7 +30,7 @@ run() {  # run NAME LIMIT CMD...
 PY=${PY:-python3}
 for s in $STAGES; do
     case $s in
-    physics) run physics "${T_PHYS:-900}" $PY benchmarks/bench_physics.py --batches 16384 --steps 100 \
+    physics) run physics "${T_PHYS:-900}" $PY benchmarks/bench_physics.py --batches 16384 --steps 100 --compile-threads 12 \
                  --c-steps 1000 --out "$OUT_DIR/physics" \
                  --scenes Jaco_Lift Jaco_Door Jaco_Wipe IIWA_Lift IIWA_Door IIWA_Wipe Kinova3_Lift \
                  Kinova3_Door Kinova3_Wipe Sawyer_Lift Sawyer_Door Sawyer_Wipe ;;

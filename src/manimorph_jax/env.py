@@ -340,10 +340,16 @@ def make_env(robot: str, task: str, cfg: EnvConfig = EnvConfig(), *, variant: st
 
 
 def batch_reset(env: Env, key: jax.Array, batch: int) -> State:
-    """[batch] worlds: vmap of env.reset over split keys."""
-    return jax.vmap(env.reset)(jax.random.split(key, batch))
+    """[batch] worlds: vmap of env.reset over split keys (see batch_step on the inner jit)."""
+    return jax.vmap(jax.jit(env.reset))(jax.random.split(key, batch))
 
 
 def batch_step(env: Env, state: State, action: jax.Array) -> State:
-    """vmap of env.step. action: [B, N_MAX, A_SLOT]."""
-    return jax.vmap(env.step)(state, action)
+    """vmap of env.step. action: [B, N_MAX, A_SLOT].
+
+    The inner jit makes tracing cheaper: the one-world step is traced once into a jaxpr, which
+    vmap then batches equation by equation, instead of running MJX's Python under the batching
+    tracer (Sawyer Lift OSC on a 2-core CPU: 9.6 s instead of 13.2 s). The compiled program is
+    the same, as XLA inlines the inner call.
+    """
+    return jax.vmap(jax.jit(env.step))(state, action)
