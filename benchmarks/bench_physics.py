@@ -127,10 +127,13 @@ def mjx_programs(scene, batch: int, steps: int, seed: int, iterations: int | Non
         qpos0 = jnp.asarray(sp.init_qpos)
         noise = 1e-3 * jax.random.normal(key, (batch, len(sp.arm_qpos_adr)))
         qpos = jnp.tile(qpos0, (batch, 1)).at[:, sp.arm_qpos_adr].add(noise)
-        return jax.vmap(lambda q: mjx.forward(mx, mjx.make_data(mx).replace(qpos=q)))(qpos)
+        one = jax.jit(lambda q: mjx.forward(mx, mjx.make_data(mx).replace(qpos=q)))
+        return jax.vmap(one)(qpos)
 
     key = jax.random.PRNGKey(seed)
-    init_j, run_j = jax.jit(init), jax.jit(jax.vmap(rollout))
+    # vmap of a jitted one-world function: traced once unbatched, then batched as a jaxpr
+    # (tracing MJX under vmap takes about twice as long).
+    init_j, run_j = jax.jit(init), jax.jit(jax.vmap(jax.jit(rollout)))
     return init_j.lower(key), run_j.lower(jax.eval_shape(init_j, key)), key
 
 

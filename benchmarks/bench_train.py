@@ -3,8 +3,8 @@
     python benchmarks/bench_train.py [--exp multi_osc] [--num-envs 1024,4096] [--iterations 5]
                                      [--out bench_train] [overrides such as --ppo.unroll-length 16]
 
-For each world count it builds the experiment, times the first iteration (compile included)
-and then `--iterations` more, and, on the same env and device, a jitted scan of
+For each world count it builds the experiment, compiles the iteration's programs (at once,
+timed), times the first iteration and then `--iterations` more, and, on the same env and device, a jitted scan of
 `unroll_length` env steps with zero actions (physics, observations, rewards: the bound the
 training loop cannot beat). It prints a table and writes <out>.json and <out>.md.
 """
@@ -37,12 +37,20 @@ def _env_only(env, unroll_length: int):
     return jax.jit(run)
 
 
-def bench(cfg: config.ExperimentConfig, iterations: int) -> dict:
+def bench(cfg: config.ExperimentConfig, iterations: int, fused: bool = False) -> dict:
     trainer = train.build(cfg)
+    if fused:  # one program for the whole iteration instead of per-group rollouts + update
+        from manimorph_jax import ppo
+
+        trainer = trainer._replace(fns=ppo.make_train_fns(
+            trainer.env, trainer.nets, cfg.ppo, mesh=trainer.fns.mesh, donate=True, split=False))
     t0 = time.perf_counter()
     state = trainer.fns.init(jax.random.PRNGKey(cfg.seed))
     jax.block_until_ready(state)
     t_init = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    trainer.fns.compile(log=lambda msg: print(msg, flush=True))
+    t_compile = time.perf_counter() - t0
     t0 = time.perf_counter()
     state, _ = trainer.fns.iteration(state)
     jax.block_until_ready(state)
@@ -65,7 +73,9 @@ def bench(cfg: config.ExperimentConfig, iterations: int) -> dict:
     return {
         "num_envs": cfg.ppo.num_envs,
         "unroll_length": cfg.ppo.unroll_length,
+        "programs": "fused" if fused else "split",
         "init_s": round(t_init, 2),
+        "compile_s": round(t_compile, 2),
         "first_iteration_s": round(t_first, 2),
         "iteration_s": round(t_iter, 4),
         "train_steps_per_s": round(steps / t_iter, 1),
@@ -82,6 +92,9 @@ def main(argv=None) -> int:
     p.add_argument("--num-envs", default="1024,4096", help="comma-separated world counts")
     p.add_argument("--iterations", type=int, default=5)
     p.add_argument("--out", default="bench_train")
+    p.add_argument("--fused", action="store_true",
+                   help="one program per iteration (default: per-group rollouts + update, "
+                        "compiled at once)")
     args, overrides = p.parse_known_args(argv)
     base = config.apply_overrides(config.get_experiment(args.exp), overrides)
     base = config.apply_overrides(base, ["--run.eval-episodes", "0"])
@@ -89,11 +102,12 @@ def main(argv=None) -> int:
     rows = []
     for n in [int(x) for x in args.num_envs.split(",")]:
         cfg = config.apply_overrides(base, ["--ppo.num-envs", str(n)])
-        rows.append(bench(cfg, args.iterations))
+        rows.append(bench(cfg, args.iterations, args.fused))
         r = rows[-1]
         print(f"{args.exp} B={n}: {r['train_steps_per_s']:,.0f} train steps/s, "
               f"{r['env_steps_per_s']:,.0f} env-only steps/s, ratio {r['ratio_to_env']:.2f}, "
-              f"first iteration {r['first_iteration_s']:.1f}s", flush=True)
+              f"compile {r['compile_s']:.1f} s, first iteration {r['first_iteration_s']:.1f} s",
+              flush=True)
     meta = {
         "command": " ".join([Path(sys.argv[0]).name] + (argv if argv is not None else sys.argv[1:])),
         "experiment": args.exp,
@@ -104,8 +118,8 @@ def main(argv=None) -> int:
         "net": type(base.net).__name__,
     }
     Path(f"{args.out}.json").write_text(json.dumps({"meta": meta, "rows": rows}, indent=2) + "\n")
-    cols = ["num_envs", "train_steps_per_s", "env_steps_per_s", "ratio_to_env", "iteration_s",
-            "first_iteration_s"]
+    cols = ["num_envs", "programs", "compile_s", "train_steps_per_s", "env_steps_per_s",
+            "ratio_to_env", "iteration_s", "first_iteration_s"]
     md = [f"# bench_train: {args.exp} on {meta['device']} (jax {meta['jax']})", "",
           f"`{meta['command']}`", "", "| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
     md += ["| " + " | ".join(str(r[c]) for c in cols) + " |" for r in rows]

@@ -282,6 +282,29 @@ def test_iteration_compiles_once_and_updates(tiny_setup):
     assert int(state.normalizer.count.lo[6]) == 0
 
 
+def test_split_programs_match_one_program():
+    """Per-group rollout programs + an update program (compiled at once, ahead of time) train
+    exactly like the single fused program."""
+    env, cfg = tiny_parts()
+    assert len(env.parts()) == 2
+    split = ppo.make_train_fns(env, TinyNets(), cfg, mesh=ppo.make_mesh(1))
+    fused = ppo.make_train_fns(env, TinyNets(), cfg, mesh=ppo.make_mesh(1), split=False)
+    assert split.compile() > 0 and fused.compile() > 0
+    assert split.compile() == 0.0  # compiled once
+    a = b = split.init(jax.random.PRNGKey(1))
+    b = fused.init(jax.random.PRNGKey(1))
+    for _ in range(2):
+        a, ma = split.iteration(a)
+        b, mb = fused.iteration(b)
+    assert split.trace_count() == 1 and fused.trace_count() == 1
+    assert sorted(ma) == sorted(mb)
+    for k in ma:
+        np.testing.assert_allclose(np.asarray(ma[k]), np.asarray(mb[k]), rtol=2e-5, atol=1e-6, err_msg=k)
+    for x, y in zip(jax.tree.leaves((a.params, a.env_state, a.episode, a.normalizer)),
+                    jax.tree.leaves((b.params, b.env_state, b.episode, b.normalizer))):
+        np.testing.assert_allclose(np.asarray(x), np.asarray(y), rtol=2e-5, atol=1e-6)
+
+
 def test_bad_setup_is_one_line_error(tiny_setup):
     env, cfg, _ = tiny_setup
     import dataclasses

@@ -138,20 +138,46 @@ class RolloutFn:
     Inputs are brought to one canonical form first (strongly typed, committed to the default
     device), so that params from a checkpoint, from an init or from Python floats all reuse
     one compile; `cache_size()` counts the compiles (a recompile guard for tests).
+
+    An env with several parts (the multi-env's groups) and no recorder runs each part's
+    episodes as its own program, with key fold_in(key, part); the first call compiles them
+    at once in threads (XLA releases the GIL), instead of one program holding every group.
     """
 
     def __init__(self, env: Any, policy: Policy, episode_length: int,
                  record: Callable[[Any], Any] | None = None):
-        self._jitted = jax.jit(lambda params, key: rollout_episodes(
-            env, policy, params, key, episode_length, record))
+        parts = list(env.parts()) if record is None and hasattr(env, "parts") else []
+        if len(parts) > 1:
+            self._parts = [jax.jit(lambda params, key, sub=sub, i=i: rollout_episodes(
+                sub, policy, params, jax.random.fold_in(key, i), episode_length)[0])
+                for i, (sub, _, _) in enumerate(parts)]
+        else:
+            self._parts = None
+            self._jitted = jax.jit(lambda params, key: rollout_episodes(
+                env, policy, params, key, episode_length, record))
+        self._compiled: dict[Any, list[Any]] = {}
 
     def __call__(self, params: Any, key: jax.Array) -> tuple[EpisodeResults, Any]:
         dev = jax.devices()[0]
         params = jax.tree.map(lambda x: jax.device_put(jnp.asarray(x, jnp.asarray(x).dtype), dev), params)
-        return self._jitted(params, jax.device_put(key, dev))
+        key = jax.device_put(key, dev)
+        if self._parts is None:
+            return self._jitted(params, key)
+        sig = (jax.tree.structure((params, key)),
+               tuple((x.shape, x.dtype) for x in jax.tree.leaves((params, key))))
+        if sig not in self._compiled:
+            import concurrent.futures
+
+            lowered = [f.lower(params, key) for f in self._parts]
+            with concurrent.futures.ThreadPoolExecutor(len(lowered)) as pool:
+                self._compiled[sig] = list(pool.map(lambda low: low.compile(), lowered))
+        outs = [c(params, key) for c in self._compiled[sig]]
+        return jax.tree.map(lambda *xs: jnp.concatenate(xs), *outs), None
 
     def cache_size(self) -> int:
         """Compiled variants so far (-1 where this jax has no counter)."""
+        if self._parts is not None:
+            return len(self._compiled)
         size = getattr(self._jitted, "_cache_size", None)
         return int(size()) if size is not None else -1
 

@@ -71,7 +71,7 @@ def _cat(xs):
 class MultiEnv:
     """Static container of groups; `reset`/`step` are pure and jit-able."""
 
-    def __init__(self, groups: Sequence[Group]):
+    def __init__(self, groups: Sequence[Group], metric_names: Sequence[str] | None = None):
         if not groups:
             raise ValueError("MultiEnv needs at least one group")
         for g in groups:
@@ -83,11 +83,25 @@ class MultiEnv:
             offs.append(offs[-1] + g.batch)
         self.offsets = tuple(offs)
         self.batch = offs[-1]
-        names: dict[str, None] = {}
-        for g in self.groups:
-            terms = jax.eval_shape(g.env.reset, jax.random.PRNGKey(0)).metrics
-            names.update(dict.fromkeys(terms))
-        self.metric_names = tuple(names)
+        if metric_names is None:
+            names: dict[str, None] = {}
+            for g in self.groups:
+                terms = jax.eval_shape(g.env.reset, jax.random.PRNGKey(0)).metrics
+                names.update(dict.fromkeys(terms))
+            metric_names = tuple(names)
+        self.metric_names = tuple(metric_names)
+
+    def group_env(self, i: int) -> "MultiEnv":
+        """Group i alone, with this env's metric names (its states join back with `join`)."""
+        return MultiEnv([self.groups[i]], self.metric_names)
+
+    def part_state(self, state: MultiState, i: int) -> MultiState:
+        """Group i's state as `group_env(i)` sees it."""
+        return self.group_env(i)._view([state.groups[i]])
+
+    def join(self, states: Sequence[MultiState]) -> MultiState:
+        """States of `group_env(i)` for every group i, in order, as one MultiState."""
+        return self._view([s.groups[0] for s in states])
 
     def _view(self, states) -> MultiState:
         def metrics(s, b):

@@ -5,9 +5,11 @@ Pieces, each testable alone:
   `compute_gae`  GAE with termination and truncation kept apart (truncation bootstraps)
   `ppo_loss`     clipped surrogate + (clipped) value loss - entropy bonus on a minibatch
   `sgd_epoch`    one shuffled pass of minibatch Adam steps
-  `make_train_fns` builds `init(key) -> TrainState` and the jitted
+  `make_train_fns` builds `init(key) -> TrainState` and
                  `iteration(TrainState) -> (TrainState, metrics)` (rollout, normaliser update,
-                 GAE, epochs x minibatches in one XLA program)
+                 GAE, epochs x minibatches): one jitted program, or, for an env with parts
+                 (groups), one rollout program per part and an update program, which
+                 `TrainFns.compile` compiles at once
   `make_eval_fn` a jitted deterministic evaluation (mean actions, one episode per world).
 
 Observation normalisation uses brax's running statistics on the node tokens, one set of
@@ -192,6 +194,14 @@ def rollout(
       episodes that ended in the rollout (see `_episode_metrics`) and the means of the env's
       per-step metrics.
     """
+    env_state, episode, traj, finished, env_means = _rollout_scan(
+        env, policy, env_state, episode, key, unroll_length)
+    return env_state, episode, traj, _rollout_metrics(traj, finished, env_means)
+
+
+def _rollout_scan(env, policy, env_state, episode, key, unroll_length):
+    """`rollout` before its metrics: also returns the per-step episode ends ("finished",
+    [T, B] each) and the env metrics' per-step means over the batch ([T] each)."""
 
     def step(carry, step_key):
         state, ep = carry
@@ -223,9 +233,13 @@ def rollout(
     (env_state, episode), (traj, finished, env_means) = jax.lax.scan(
         step, (env_state, episode), keys
     )
+    return env_state, episode, traj, finished, env_means
+
+
+def _rollout_metrics(traj: Transition, finished, env_means) -> dict[str, jax.Array]:
     metrics = _episode_metrics(finished, traj.obs.task_id, traj.obs.robot_id)
     metrics.update({_metric_name(k): jnp.mean(v) for k, v in env_means.items()})
-    return env_state, episode, traj, metrics
+    return metrics
 
 
 def success_of(metrics: dict[str, jax.Array], like: jax.Array) -> jax.Array:
@@ -443,10 +457,13 @@ class TrainFns(NamedTuple):
 
     Attributes:
       init: key -> TrainState (env reset, network init, placed on the mesh).
-      iteration: jitted TrainState -> (TrainState, metrics); one rollout + update.
-      trace_count: () -> how many times `iteration` has been traced (recompile guard).
+      iteration: TrainState -> (TrainState, metrics); one rollout + update (jitted programs).
+      trace_count: () -> the most times any of the iteration's programs was traced (recompile
+        guard: 1 after the first iteration, and it stays 1).
       mesh: the device mesh.
       abstract_state: () -> TrainState of jax.ShapeDtypeStruct with shardings (for restoring).
+      compile: (threads=None, log=None) -> seconds; compiles the iteration's programs ahead of
+        time, at once (optional: without it each compiles at its first call).
     """
 
     init: Callable[[jax.Array], TrainState]
@@ -454,6 +471,7 @@ class TrainFns(NamedTuple):
     trace_count: Callable[[], int]
     mesh: Mesh
     abstract_state: Callable[[], TrainState]
+    compile: Callable[..., float]
 
 
 def make_mesh(num_devices: int = 0) -> Mesh:
@@ -477,6 +495,7 @@ def make_train_fns(
     *,
     mesh: Mesh | None = None,
     donate: bool = False,
+    split: bool = True,
 ) -> TrainFns:
     """Builds init and the jitted training iteration.
 
@@ -487,6 +506,10 @@ def make_train_fns(
       cfg: PPOConfig; `cfg.num_envs` must equal `env.num_envs`.
       mesh: 1-D device mesh with axis "batch" (default: all devices).
       donate: donate the TrainState buffers to `iteration` (the input is invalid afterwards).
+      split: where the env has parts (`env.parts()`, e.g. the multi-env's groups), run each
+        part's rollout as its own program and the update as another, so that `compile` builds
+        them at once; with split=False (or an env without parts) one program does it all. The
+        results are the same either way (the action noise is drawn for the whole batch).
 
     Returns:
       TrainFns.
@@ -500,18 +523,19 @@ def make_train_fns(
     optimizer, schedule = make_optimizer(cfg)
     replicated = NamedSharding(mesh, P())
     batch_sharding = NamedSharding(mesh, P(BATCH_AXIS))
-    traces = [0]
+    traces: dict[str, int] = {}
+    parts = tuple(env.parts()) if split and hasattr(env, "parts") else ()
 
     def constrain_batch(tree):
         if n_dev == 1:
             return tree
         return jax.lax.with_sharding_constraint(tree, _batch_shardings(tree, mesh))
 
-    def policy_fn(params, normalizer):
+    def policy_fn(params, normalizer, rows: tuple[int, int] | None = None):
         def act(obs, key):
             nobs = normalize_obs(obs, normalizer, cfg.obs_clip) if cfg.normalize_observations else obs
             mean, log_std = nets.policy_apply(params, nobs)
-            action = distributions.sample(key, mean, log_std)
+            action = distributions.sample(key, mean, log_std, rows=rows)
             return action, distributions.log_prob(mean, log_std, action, obs.act_mask)
 
         return act
@@ -525,13 +549,9 @@ def make_train_fns(
 
         return jax.lax.map(one, obs)
 
-    def iteration(ts: TrainState):
-        traces[0] += 1  # Runs at trace time only: counts compilations.
-        key, k_roll, k_sgd = jax.random.split(ts.key, 3)
-        env_state, episode, traj, roll_metrics = rollout(
-            env, policy_fn(ts.params, ts.normalizer), ts.env_state, ts.episode, k_roll,
-            cfg.unroll_length,
-        )
+    def learn(ts: TrainState, env_state, episode, traj: Transition, roll_metrics):
+        """Everything of an iteration after its rollout: normaliser, GAE, epochs x minibatches."""
+        key, _, k_sgd = jax.random.split(ts.key, 3)
         normalizer = ts.normalizer
         if cfg.normalize_observations:
             normalizer = update_normalizer(normalizer, traj.obs.tokens, traj.obs.node_mask)
@@ -575,6 +595,53 @@ def make_train_fns(
         )
         return new, metrics
 
+    def iteration(ts: TrainState):
+        traces["iteration"] = traces.get("iteration", 0) + 1  # trace time only: compilations
+        _, k_roll, _ = jax.random.split(ts.key, 3)
+        env_state, episode, traj, roll_metrics = rollout(
+            env, policy_fn(ts.params, ts.normalizer), ts.env_state, ts.episode, k_roll,
+            cfg.unroll_length,
+        )
+        return learn(ts, env_state, episode, traj, roll_metrics)
+
+    def part_rollout(i: int, sub: Env, offset: int, size: int):
+        """Part i's rollout alone: its worlds' rows of what `iteration`'s rollout computes (the
+        action noise is drawn for all B worlds and sliced, so the samples are the same)."""
+
+        def run(ts: TrainState):
+            traces[f"rollout{i}"] = traces.get(f"rollout{i}", 0) + 1
+            _, k_roll, _ = jax.random.split(ts.key, 3)
+            episode = jax.tree.map(lambda x: x[offset:offset + size], ts.episode)
+            policy = policy_fn(ts.params, ts.normalizer, rows=(offset, cfg.num_envs))
+            outs = _rollout_scan(sub, policy, env.part_state(ts.env_state, i), episode, k_roll,
+                                 cfg.unroll_length)
+            if n_dev == 1:
+                return outs
+            return jax.lax.with_sharding_constraint(outs, part_out_shardings(outs))
+
+        return run
+
+    def part_out_shardings(outs):
+        """Placement of a part rollout's outputs (state, episode, traj, finished, means): the
+        world axis sharded (leading for state/episode, second for [T, b] arrays); the update
+        program is compiled for exactly these."""
+        state, episode, traj, finished, means = outs
+        time_major = lambda tree: jax.tree.map(
+            lambda x: NamedSharding(mesh, P(None, BATCH_AXIS)) if jnp.ndim(x) >= 2 else replicated, tree)
+        return (_batch_shardings(state, mesh), _batch_shardings(episode, mesh), time_major(traj),
+                time_major(finished), jax.tree.map(lambda _: replicated, means))
+
+    def update(ts: TrainState, outs: tuple):
+        """Joins the parts' rollouts into [T, B] (world order as in `iteration`) and learns."""
+        traces["update"] = traces.get("update", 0) + 1
+        states, episodes, trajs, finished, means = zip(*outs)
+        cat = lambda axis: (lambda *xs: jnp.concatenate(xs, axis=axis))
+        traj = jax.tree.map(cat(1), *trajs)
+        env_means = {k: sum(m[k] * (size / cfg.num_envs) for m, (_, _, size) in zip(means, parts))
+                     for k in means[0]}
+        roll_metrics = _rollout_metrics(traj, jax.tree.map(cat(1), *finished), env_means)
+        return learn(ts, env.join(states), jax.tree.map(cat(0), *episodes), traj, roll_metrics)
+
     def init(key: jax.Array) -> TrainState:
         k_env, k_net, k_train = jax.random.split(key, 3)
         env_state = jax.jit(env.reset)(k_env)
@@ -609,24 +676,73 @@ def make_train_fns(
         )
 
     # Shardings depend only on the TrainState's structure (a shape-only trace of init); the
-    # iteration pins its outputs to its inputs' placement so that it never recompiles.
+    # programs pin the state's outputs to its inputs' placement so that they never recompile.
     abstract = jax.eval_shape(init, jax.random.PRNGKey(0))
     shardings = state_shardings(abstract)
-    jitted = jax.jit(
-        iteration,
-        in_shardings=(shardings,),
-        out_shardings=(shardings, replicated),
-        donate_argnums=(0,) if donate else (),
+    donated = (0,) if donate else ()
+    abstract_state = lambda: jax.tree.map(
+        lambda x, s: jax.ShapeDtypeStruct(x.shape, x.dtype, sharding=s), abstract, shardings
     )
+    compiled: dict[str, Any] = {}
+    if parts:
+        rollouts = [jax.jit(part_rollout(i, *p), in_shardings=(shardings,)) for i, p in enumerate(parts)]
+        learn_j = jax.jit(update, out_shardings=(shardings, replicated), donate_argnums=donated)
+
+        def run_iteration(ts):
+            outs = tuple(r(ts) for r in compiled.get("rollouts", rollouts))
+            return compiled.get("update", learn_j)(ts, outs)
+
+        def lower_all():
+            ts = abstract_state()
+            lows = [r.lower(ts) for r in rollouts]
+            outs = tuple(jax.tree.map(lambda x, sh: jax.ShapeDtypeStruct(x.shape, x.dtype, sharding=sh),
+                                      low.out_info, part_out_shardings(low.out_info))
+                         for low in lows)
+            return {**{f"rollout{i}": low for i, low in enumerate(lows)},
+                    "update": learn_j.lower(ts, outs)}
+
+        def keep(done):
+            compiled["rollouts"] = [done[f"rollout{i}"] for i in range(len(rollouts))]
+            compiled["update"] = done["update"]
+    else:
+        jitted = jax.jit(iteration, in_shardings=(shardings,), out_shardings=(shardings, replicated),
+                         donate_argnums=donated)
+
+        def run_iteration(ts):
+            return compiled.get("iteration", jitted)(ts)
+
+        lower_all = lambda: {"iteration": jitted.lower(abstract_state())}
+        keep = compiled.update
+
+    def compile_programs(threads: int | None = None, log: Callable[[str], None] | None = None) -> float:
+        """Traces and compiles the iteration's programs ahead of time, compiling them at once
+        in threads (XLA releases the GIL); later iterations use them. Returns wall seconds."""
+        import concurrent.futures
+        import time
+
+        if compiled:
+            return 0.0
+        t = time.perf_counter()
+        lows = lower_all()
+        t_low = time.perf_counter() - t
+
+        def one(item):
+            return item[0], item[1].compile()
+
+        with concurrent.futures.ThreadPoolExecutor(threads or len(lows)) as pool:
+            keep(dict(pool.map(one, lows.items())))
+        if log:
+            log(f"compiled {len(lows)} training program(s) in {time.perf_counter() - t:.1f} s "
+                f"(tracing {t_low:.1f} s)")
+        return time.perf_counter() - t
 
     return TrainFns(
         init=init,
-        iteration=jitted,
-        trace_count=lambda: traces[0],
+        iteration=run_iteration,
+        trace_count=lambda: max(traces.values(), default=0),
         mesh=mesh,
-        abstract_state=lambda: jax.tree.map(
-            lambda x, s: jax.ShapeDtypeStruct(x.shape, x.dtype, sharding=s), abstract, shardings
-        ),
+        abstract_state=abstract_state,
+        compile=compile_programs,
     )
 
 

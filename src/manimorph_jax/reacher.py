@@ -111,6 +111,23 @@ class Reacher:
     def num_envs(self) -> int:
         return sum(g[3] for g in self.groups)
 
+    def parts(self) -> list[tuple["Reacher", int, int]]:
+        """(sub-env, offset, size) per group: ppo runs each group's rollout as its own program."""
+        out, off = [], 0
+        for g in self.groups:
+            out.append((Reacher(groups=(g,), episode_length=self.episode_length), off, g[3]))
+            off += g[3]
+        return out
+
+    def part_state(self, state: State, i: int) -> State:
+        """Group i's rows of a State."""
+        off = sum(g[3] for g in self.groups[:i])
+        return jax.tree.map(lambda x: x[off:off + self.groups[i][3]], state)
+
+    def join(self, states) -> State:
+        """The parts' States (in group order) as one State."""
+        return jax.tree.map(lambda *xs: jnp.concatenate(xs, axis=0), *states)
+
     def _world_table(self) -> dict[str, np.ndarray]:
         """Static per-world numpy arrays (links, task id, robot id, control)."""
         links, task, robot, osc = [], [], [], []

@@ -69,15 +69,16 @@ class MjxEnv:
       reach_reward: replace the task reward by its "reward/reach" term (smoke-style runs).
     """
 
-    def __init__(self, multi, *, reach_reward: bool = False):
+    def __init__(self, multi, *, reach_reward: bool = False, _sizes: tuple[int, int] | None = None):
         self.multi = multi
         self.num_envs = multi.batch
         self.reach_reward = reach_reward
-        # Every group emits the same padded layout: one group's shapes are enough (tracing an
-        # MJX reset takes seconds per group).
-        obs = jax.eval_shape(multi.groups[0].env.reset, jax.random.PRNGKey(0)).obs
-        self.f_obs = obs.tokens.shape[-1]
-        self.f_ctx = obs.context.shape[-1]
+        if _sizes is None:
+            # Every group emits the same padded layout: one group's shapes are enough (tracing
+            # an MJX reset takes seconds per group).
+            obs = jax.eval_shape(multi.groups[0].env.reset, jax.random.PRNGKey(0)).obs
+            _sizes = (obs.tokens.shape[-1], obs.context.shape[-1])
+        self.f_obs, self.f_ctx = _sizes
         if reach_reward and "reward/reach" not in multi.metric_names:
             raise ConfigError("env.reward=reach needs a task with a reach term; metrics are: "
                               + ", ".join(multi.metric_names))
@@ -86,10 +87,32 @@ class MjxEnv:
         return self.multi.reset(key)
 
     def step(self, state, action: jax.Array):
-        state = self.multi.step(state, action)
-        if self.reach_reward:
-            state = state.replace(reward=state.metrics["reward/reach"])
-        return state
+        return self._reward(self.multi.step(state, action))
+
+    def _reward(self, state):
+        return state.replace(reward=state.metrics["reward/reach"]) if self.reach_reward else state
+
+    def with_batch(self, per_group: int) -> "MjxEnv":
+        """The same groups (the same env.Env objects) with `per_group` worlds each: programs
+        of both share the one-world step's trace (env.batch_step), e.g. training and eval."""
+        from manimorph_jax import multi_env
+
+        groups = [multi_env.Group(g.env, per_group) for g in self.multi.groups]
+        return MjxEnv(multi_env.MultiEnv(groups, self.multi.metric_names),
+                      reach_reward=self.reach_reward, _sizes=(self.f_obs, self.f_ctx))
+
+    def parts(self) -> list[tuple["MjxEnv", int, int]]:
+        """(sub-env, offset, size) per group: ppo runs each group's rollout as its own program,
+        compiled at the same time as the others (ppo.make_train_fns, split)."""
+        return [(MjxEnv(self.multi.group_env(i), reach_reward=self.reach_reward,
+                        _sizes=(self.f_obs, self.f_ctx)), self.multi.offsets[i], g.batch)
+                for i, g in enumerate(self.multi.groups)]
+
+    def part_state(self, state, i: int):
+        return self._reward(self.multi.part_state(state, i))
+
+    def join(self, states):
+        return self._reward(self.multi.join(states))
 
 
 def make_networks(cfg: ExperimentConfig, env):
@@ -125,7 +148,8 @@ def _build(key) -> Trainer:
     evaluate = None
     if eval_episodes > 0:
         n_groups = len(env_cfg.groups)
-        eval_env = make_env(cfg, -(-eval_episodes // n_groups))
+        per_group = -(-eval_episodes // n_groups)
+        eval_env = env.with_batch(per_group) if hasattr(env, "with_batch") else make_env(cfg, per_group)
         evaluate = ppo.make_eval_fn(eval_env, nets, ppo_cfg, episode_length=env_cfg.episode_length)
     return Trainer(env=env, nets=nets, fns=fns, evaluate=evaluate)
 
@@ -249,8 +273,6 @@ def train(
     total = cfg.ppo.num_iterations
     stop = total if cfg.run.stop_after is None else min(total, start + cfg.run.stop_after)
     steps = cfg.ppo.steps_per_iteration
-    if (stop == total or cfg.run.time_limit_s is not None or cfg.run.eval_every) and jax.process_count() == 1:
-        precompile_evaluate(trainer, cfg, state)  # overlaps the first iterations
     logger = (logging_utils.MetricsLogger(
         run_dir, tensorboard=cfg.run.tensorboard, start_iteration=start, start_step=start * steps
     ) if primary else logging_utils.NullLogger())
@@ -262,6 +284,12 @@ def train(
         print(f"run {run_dir}: {cfg.name}, {cfg.ppo.num_envs} worlds on {fns.mesh.devices.size} "
               f"device(s), iterations {start} -> {stop} of {total}", flush=True)
     t_start, timed_out = time.monotonic(), False
+    if start < stop:  # the iteration's programs, compiled at once (a no-op once compiled)
+        fns.compile(log=None if quiet else (lambda msg: print(msg, flush=True)))
+    if (stop == total or cfg.run.time_limit_s is not None or cfg.run.eval_every) and jax.process_count() == 1:
+        # After the training programs: the evaluation's tracing then reuses their traced env
+        # steps, and its compile overlaps the first iterations.
+        precompile_evaluate(trainer, cfg, state)
     try:
         it = start
         while it < stop:

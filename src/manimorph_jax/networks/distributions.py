@@ -74,9 +74,19 @@ def kl(
     return _masked_total(per_slot, act_mask)
 
 
-def sample(key: jax.Array, mean: jax.Array, log_std: jax.Array) -> jax.Array:
-    """Draws mean + exp(log_std) * eps, eps ~ N(0, 1), shaped like mean (float32)."""
-    eps = jax.random.normal(key, mean.shape, jnp.float32)
+def sample(key: jax.Array, mean: jax.Array, log_std: jax.Array,
+           rows: tuple[int, int] | None = None) -> jax.Array:
+    """Draws mean + exp(log_std) * eps, eps ~ N(0, 1), shaped like mean (float32).
+
+    rows=(offset, total): `mean` holds rows offset.. of a batch of `total`; eps is drawn for
+    the whole batch and sliced, so a part of the batch gets the samples the whole would.
+    """
+    if rows is None:
+        eps = jax.random.normal(key, mean.shape, jnp.float32)
+    else:
+        offset, total = rows
+        eps = jax.random.normal(key, (total,) + mean.shape[1:], jnp.float32)
+        eps = eps[offset:offset + mean.shape[0]]
     return mean + jnp.exp(jnp.broadcast_to(log_std, mean.shape)) * eps
 
 
