@@ -9,7 +9,9 @@
 #   train    bench_train.py, multi_osc at 8192 worlds, 2 timed iterations                 (T_TRAIN=360)
 #   eval     bench_eval.py, multi_osc, 1000 episodes per scene of 100 steps              (T_EVAL=300)
 #   lift     sawyer_lift_osc training with --run.time-limit-s $LIFT_S (default 420)      (T_LIFT=560)
+#   flags    diag_xla_flags.py: XLA flag variants vs compile time and speed (not in the default set) (T_FLAGS=570)
 # A stage killed at its limit keeps what it wrote (bench_physics writes after every scene).
+# Tracing and compiling take most of a stage's time (BENCHMARKS.md): give physics and env >= 540 s.
 # Results land in OUTDIR (default benchmarks/results/gpu_<UTC date>), with one log per stage.
 set -u
 OUT_DIR=${1:-benchmarks/results/gpu_$(date -u +%Y%m%d)}
@@ -44,6 +46,7 @@ for s in $STAGES; do
                  --run.eval-episodes 64 --run.log-every 5 --run.checkpoint-every 20 --ppo.num-envs 4096 \
                  --ppo.unroll-length 16 --ppo.num-timesteps 400000000 --ppo.lr-schedule constant \
                  --env.episode-length 200 ;;
-    *) echo "unknown stage '$s'; valid: physics env train eval lift" >&2; exit 2 ;;
+    flags)   run flags "${T_FLAGS:-570}" $PY benchmarks/diag_xla_flags.py --out "$OUT_DIR/xla_flags" ;;
+    *) echo "unknown stage '$s'; valid: physics env train eval lift flags" >&2; exit 2 ;;
     esac
 done
