@@ -18,7 +18,6 @@ benchmarks/results/robosuite_cpu.json when that file exists.
 from __future__ import annotations
 
 import argparse
-import concurrent.futures
 import json
 import pathlib
 import platform
@@ -85,19 +84,6 @@ def env_programs(me: menv.MultiEnv, steps: int, substeps: int, key) -> tuple[dic
     return lowered, {"k0": k0, "k1": k1, "k2": k2}
 
 
-def compile_all(lowered: dict) -> tuple[dict, dict, float]:
-    """Compiles the programs at once in threads (XLA releases the GIL while it compiles).
-    Returns (compiled, seconds each in its own thread, wall seconds)."""
-    def one(item):
-        t = time.perf_counter()
-        return item[0], item[1].compile(), time.perf_counter() - t
-
-    t = time.perf_counter()
-    with concurrent.futures.ThreadPoolExecutor(len(lowered)) as pool:
-        done = list(pool.map(one, lowered.items()))
-    return ({n: c for n, c, _ in done}, {n: s for n, _, s in done}, time.perf_counter() - t)
-
-
 def main(argv=None) -> int:
     xla_env.configure()  # before jax starts its backends
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -127,7 +113,7 @@ def main(argv=None) -> int:
     t_lower = time.perf_counter() - t
     print(f"lowered reset, env rollout and physics rollout in {t_lower:.1f} s; compiling them "
           "at once", flush=True)
-    compiled, compile_s, compile_wall = compile_all(lowered)
+    compiled, compile_s, compile_wall = xla_env.compile_all(lowered)
     print(f"compiled in {compile_wall:.1f} s: " + ", ".join(f"{n} {v:.1f} s" for n, v in compile_s.items()),
           flush=True)
     state = _block(compiled["reset"](keys["k0"]))

@@ -137,23 +137,6 @@ def mjx_programs(scene, batch: int, steps: int, seed: int, iterations: int | Non
     return init_j.lower(key), run_j.lower(jax.eval_shape(init_j, key)), key
 
 
-def compile_all(lowered: dict, threads: int) -> tuple[dict, float]:
-    """Compiles every lowered program, `threads` at a time (XLA releases the GIL while it
-    compiles). Returns ({name: (compiled, seconds in its own thread)}, wall seconds)."""
-    import concurrent.futures
-
-    def one(item):
-        name, low = item
-        t = time.perf_counter()
-        c = low.compile()
-        return name, (c, time.perf_counter() - t)
-
-    t = time.perf_counter()
-    with concurrent.futures.ThreadPoolExecutor(max(1, threads)) as pool:
-        out = dict(pool.map(one, lowered.items()))
-    return out, time.perf_counter() - t
-
-
 def time_mjx(init_c, run_c, key) -> dict:
     """Steps/s of one compiled rollout (after a warm-up run) from init_c(key)."""
     import jax
@@ -231,17 +214,17 @@ def main(argv: list[str] | None = None) -> int:
     meta["lower_s"] = time.perf_counter() - t
     print(f"lowered {len(lowered)} programs in {meta['lower_s']:.1f} s; compiling "
           f"{cfg.compile_threads} at a time", file=sys.stderr, flush=True)
-    compiled, meta["compile_wall_s"] = compile_all(lowered, cfg.compile_threads)
+    compiled, compile_s, meta["compile_wall_s"] = xla_env.compile_all(lowered, cfg.compile_threads)
     meta["compile_threads"] = cfg.compile_threads
     print(f"compiled in {meta['compile_wall_s']:.1f} s", file=sys.stderr, flush=True)
     for row in rows:
         name = row["scene"]
         for b in cfg.batches:
-            run_c, compile_s = compiled[name, b, "run"]
-            r = time_mjx(compiled[name, b, "init"][0], run_c, keys[name, b])
-            row["mjx"][str(b)] = {"compile_s": compile_s, "steps_per_s": b * cfg.steps / r["run_s"], **r}
+            r = time_mjx(compiled[name, b, "init"], compiled[name, b, "run"], keys[name, b])
+            c_s = compile_s[name, b, "run"]
+            row["mjx"][str(b)] = {"compile_s": c_s, "steps_per_s": b * cfg.steps / r["run_s"], **r}
             print(f"{name} B={b}: {row['mjx'][str(b)]['steps_per_s']:.3g} steps/s, compile "
-                  f"{compile_s:.1f} s", file=sys.stderr, flush=True)
+                  f"{c_s:.1f} s", file=sys.stderr, flush=True)
         md = _write(rows, meta, cfg.out)  # after every scene: a killed run keeps what it measured
     print(md)
     return 0

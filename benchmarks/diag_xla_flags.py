@@ -15,7 +15,6 @@ and skipped. Results: DIR/xla_flags.json and a table on stdout.
 from __future__ import annotations
 
 import argparse
-import concurrent.futures
 import json
 import os
 import pathlib
@@ -92,16 +91,11 @@ def child_parallel(scenes: list[str], batch: int) -> dict:
     lowered = [fn.lower(x) for fn, x in progs]
     t_lower = time.perf_counter() - t
 
-    def comp(i):
-        t0 = time.perf_counter()
-        lowered[i].compile()
-        return time.perf_counter() - t0
+    from manimorph_jax import xla_env
 
-    t = time.perf_counter()
-    with concurrent.futures.ThreadPoolExecutor(len(scenes)) as pool:
-        each = list(pool.map(comp, range(len(scenes))))
-    return {"scenes": scenes, "lower_s_total": t_lower, "parallel_compile_wall_s": time.perf_counter() - t,
-            "compile_s_each": each}
+    _, each, wall = xla_env.compile_all(dict(enumerate(lowered)))
+    return {"scenes": scenes, "lower_s_total": t_lower, "parallel_compile_wall_s": wall,
+            "compile_s_each": [each[i] for i in range(len(scenes))]}
 
 
 def main(argv=None) -> int:

@@ -166,11 +166,10 @@ class RolloutFn:
         sig = (jax.tree.structure((params, key)),
                tuple((x.shape, x.dtype) for x in jax.tree.leaves((params, key))))
         if sig not in self._compiled:
-            import concurrent.futures
+            from manimorph_jax import xla_env
 
-            lowered = [f.lower(params, key) for f in self._parts]
-            with concurrent.futures.ThreadPoolExecutor(len(lowered)) as pool:
-                self._compiled[sig] = list(pool.map(lambda low: low.compile(), lowered))
+            done, _, _ = xla_env.compile_all({i: f.lower(params, key) for i, f in enumerate(self._parts)})
+            self._compiled[sig] = [done[i] for i in range(len(self._parts))]
         outs = [c(params, key) for c in self._compiled[sig]]
         return jax.tree.map(lambda *xs: jnp.concatenate(xs), *outs), None
 

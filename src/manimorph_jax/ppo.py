@@ -716,21 +716,18 @@ def make_train_fns(
 
     def compile_programs(threads: int | None = None, log: Callable[[str], None] | None = None) -> float:
         """Traces and compiles the iteration's programs ahead of time, compiling them at once
-        in threads (XLA releases the GIL); later iterations use them. Returns wall seconds."""
-        import concurrent.futures
+        in threads (xla_env.compile_all); later iterations use them. Returns wall seconds."""
         import time
+
+        from manimorph_jax import xla_env
 
         if compiled:
             return 0.0
         t = time.perf_counter()
         lows = lower_all()
         t_low = time.perf_counter() - t
-
-        def one(item):
-            return item[0], item[1].compile()
-
-        with concurrent.futures.ThreadPoolExecutor(threads or len(lows)) as pool:
-            keep(dict(pool.map(one, lows.items())))
+        done, _, _ = xla_env.compile_all(lows, threads)
+        keep(done)
         if log:
             log(f"compiled {len(lows)} training program(s) in {time.perf_counter() - t:.1f} s "
                 f"(tracing {t_low:.1f} s)")

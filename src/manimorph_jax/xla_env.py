@@ -1,12 +1,16 @@
-"""XLA flags that entry points (CLIs, benchmarks, tests) set before JAX starts its backends.
+"""XLA flags that entry points (CLIs, benchmarks, tests) set before JAX starts its backends,
+and `compile_all`, which compiles several lowered programs at once.
 
-Library modules never call this at import time (STYLE.md); `main()` functions do, first.
+Library modules never call `configure` at import time (STYLE.md); `main()` functions do, first.
 """
 
 from __future__ import annotations
 
+import concurrent.futures
 import importlib.metadata
 import os
+import time
+from typing import Any, Mapping
 
 CPU_FUSION_FLAG = "--xla_cpu_use_fusion_emitters=false"
 """jaxlib 0.10's XLA:CPU fusion emitters make MJX kinematics of deep chains exponentially slow
@@ -29,3 +33,20 @@ def configure() -> str:
         flags = (flags + " " + CPU_FUSION_FLAG).strip()
         os.environ["XLA_FLAGS"] = flags
     return flags
+
+
+def compile_all(lowered: Mapping[Any, Any], threads: int | None = None
+                ) -> tuple[dict[Any, Any], dict[Any, float], float]:
+    """Compiles lowered programs (jax.stages.Lowered) `threads` at a time (default: all at
+    once) in threads: XLA releases the GIL while it compiles, so they compile concurrently.
+
+    Returns ({key: compiled}, {key: seconds of its compile, in its own thread}, wall seconds).
+    """
+    def one(item):
+        t = time.perf_counter()
+        return item[0], item[1].compile(), time.perf_counter() - t
+
+    t = time.perf_counter()
+    with concurrent.futures.ThreadPoolExecutor(max(1, threads or len(lowered))) as pool:
+        done = list(pool.map(one, lowered.items()))
+    return {k: c for k, c, _ in done}, {k: s for k, _, s in done}, time.perf_counter() - t
