@@ -84,6 +84,88 @@ def env_programs(me: menv.MultiEnv, steps: int, substeps: int, key) -> tuple[dic
     return lowered, {"k0": k0, "k1": k1, "k2": k2}
 
 
+def group_programs(group: str, batch: int, steps: int, substeps: int, iterations, ls_iterations,
+                   seed: int) -> dict:
+    """compile_procs builder: one group's programs ((name, group) keys, abstract arguments):
+      reset(key) -> raw group state;
+      env(raw, key) -> (raw, mean rewards): `steps` env steps, random actions drawn inside;
+      physics(data, key) -> data: the scene alone, `substeps` x mjx.step per control step."""
+    cfg = env_lib.EnvConfig(control=group.split(":")[0], n_substeps=substeps,
+                            solver_iterations=iterations, ls_iterations=ls_iterations)
+    me = menv.make_multi_env(group, batch, cfg)
+    (g,) = me.groups
+    m = g.env.mjx_model
+
+    def env_rollout(state, key):
+        def body(s, k):
+            a = jax.random.uniform(k, (g.batch, N_MAX, A_SLOT), minval=-1.0, maxval=1.0)
+            s = env_lib.batch_step(g.env, s, a)
+            return s, s.reward.mean()
+        return jax.lax.scan(body, state, jax.random.split(key, steps))
+
+    def physics_rollout(d, key):
+        lo, hi = m.actuator_ctrlrange[:, 0], m.actuator_ctrlrange[:, 1]
+
+        def body(d, k):
+            ctrl = jax.random.uniform(k, d.ctrl.shape, minval=lo, maxval=hi)
+
+            def one(d, c):
+                return jax.lax.fori_loop(0, substeps, lambda i, d: mjx.step(m, d), d.replace(ctrl=c))
+            return jax.vmap(one)(d, ctrl), None
+        return jax.lax.scan(body, d, jax.random.split(key, steps))[0]
+
+    key = jax.random.PRNGKey(seed)
+    reset = jax.jit(lambda k: me.reset_group(0, k))
+    raw = jax.eval_shape(reset, key)
+    return {("reset", group): (reset, (key,)), ("env", group): (jax.jit(env_rollout), (raw, key)),
+            ("physics", group): (jax.jit(physics_rollout), (raw.data, key))}
+
+
+def run_in_workers(args, groups: str) -> dict:
+    """Each group traced in its own process (group_programs), compiled here; the groups'
+    programs run back to back (dispatched without waiting), timed together."""
+    from manimorph_jax import compile_procs
+
+    specs = menv.groups_for(groups, args.batch)
+    names = [f"{s.control}:{s.robot}_{s.task}" for s in specs]
+    jobs = [{"group": n, "batch": s.batch, "steps": args.steps, "substeps": args.substeps,
+             "iterations": args.iterations, "ls_iterations": args.ls_iterations,
+             "seed": args.seed} for n, s in zip(names, specs)]
+    print(f"tracing {len(jobs)} groups in {args.workers} processes, compiling here", flush=True)
+    progs, info = compile_procs.compile_in_processes(
+        str(pathlib.Path(__file__).resolve()) + ":group_programs", jobs, args.workers,
+        log=lambda s: print(s, flush=True))
+    print(f"traced and compiled in {info['wall_s']:.1f} s", flush=True)
+    k0, k1, k2 = jax.random.split(jax.random.PRNGKey(args.seed), 3)
+
+    def run_all(kind, states, key):
+        out = [progs[kind, n](s, key) for n, s in zip(names, states)]
+        return _block(out)
+
+    states = _block([progs["reset", n](k0) for n in names])
+    states = [s for s, _ in run_all("env", states, k1)]  # warm-up
+    t = time.perf_counter()
+    outs = run_all("env", states, k2)
+    dt_env = time.perf_counter() - t
+    datas = run_all("physics", [s.data for s, _ in outs], k1)  # warm-up
+    t = time.perf_counter()
+    run_all("physics", datas, k2)
+    dt_phys = time.perf_counter() - t
+    comp = info["compile_s"]
+    b = sum(s.batch for s in specs)
+    mean_r = sum(float(r.mean()) * s.batch for (_, r), s in zip(outs, specs)) / b
+    return {"batch": b, "groups_desc": [dict(robot=s.robot, task=s.task, control=s.control,
+                                             batch=s.batch) for s in specs],
+            "env": {"compile_reset_s": max(comp["reset", n] for n in names),
+                    "compile_env_rollout_s": max(comp["env", n] for n in names),
+                    "compile_wall_s": info["wall_s"], "lower_s": max(j["trace_s"] for j in info["jobs"]),
+                    "env_steps_per_s": b * args.steps / dt_env, "rollout_s": dt_env,
+                    "mean_reward": mean_r, "programs": "one per group, dispatched back to back"},
+            "physics": {"compile_rollout_s": max(comp["physics", n] for n in names),
+                        "physics_steps_per_s": b * args.steps / dt_phys, "rollout_s": dt_phys},
+            "jobs": [{"group": n, **j} for n, j in zip(names, info["jobs"])]}
+
+
 def main(argv=None) -> int:
     xla_env.configure()  # before jax starts its backends
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -100,8 +182,23 @@ def main(argv=None) -> int:
                    help="MJX line-search iteration cap (default: the envs'; 'scene': 50)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", default=str(RESULTS / "bench_env"), help="output path without suffix")
+    p.add_argument("--workers", type=int, default=None,
+                   help="trace each group in its own process, this many at once, and run the "
+                        "groups as one program each, back to back (default: one per group up to "
+                        "the CPUs less one on >= 4 CPUs; 0: the multi-env as one program traced "
+                        "here)")
     args = p.parse_args(argv)
     groups = args.groups or f"multi_{args.control}"
+    if args.workers is None:
+        from manimorph_jax import compile_procs
+
+        args.workers = compile_procs.default_workers(len(menv.groups_for(groups, args.batch)))
+    if args.workers > 0:
+        t = time.perf_counter()
+        r = run_in_workers(args, groups)
+        return _report(args, groups, r["groups_desc"], r["batch"], 0.0, r["env"], r["physics"],
+                       {"trace_workers": args.workers, "jobs": r["jobs"],
+                        "total_s": time.perf_counter() - t})
     cfg = env_lib.EnvConfig(control=args.control, n_substeps=args.substeps,
                             solver_iterations=args.iterations, ls_iterations=args.ls_iterations)
     t = time.perf_counter()
@@ -132,24 +229,31 @@ def main(argv=None) -> int:
                "mean_reward": float(r.mean())}
     phys = {"compile_rollout_s": compile_s["physics"],
             "physics_steps_per_s": me.batch * args.steps / dt_phys, "rollout_s": dt_phys}
+    return _report(args, groups, me.describe(), me.batch, t_build, env_res, phys, {})
+
+
+def _report(args, groups, describe, batch, t_build, env_res, phys, extra) -> int:
     dev = jax.devices()[0]
     res = {
-        "groups": me.describe(), "group_set": groups, "batch": me.batch, "steps": args.steps,
+        "groups": describe, "group_set": groups, "batch": batch, "steps": args.steps,
         "substeps": args.substeps, "device": f"{dev.platform}:{getattr(dev, 'device_kind', '')}",
         "jax": jax.__version__, "python": platform.python_version(), "build_s": t_build,
         **env_res, "physics": phys,
         "ratio_env_over_physics": env_res["env_steps_per_s"] / phys["physics_steps_per_s"],
+        **extra,
     }
     rs = RESULTS / "robosuite_cpu.json"
     if rs.exists():
         res["robosuite_cpu"] = json.loads(rs.read_text())
     rows = [
         ("device", res["device"]),
-        ("groups / batch", f"{len(me.groups)} ({groups}) / {me.batch}"),
+        ("groups / batch", f"{len(describe)} ({groups}) / {batch}"),
+        ("programs", env_res.get("programs", "the multi-env as one program")),
         ("compile multi-env rollout (s)", f"{env_res['compile_env_rollout_s']:.1f}"),
         ("compile reset (s)", f"{env_res['compile_reset_s']:.1f}"),
         ("compile physics rollout (s)", f"{phys['compile_rollout_s']:.1f}"),
-        ("compile wall, all at once (s)", f"{env_res['compile_wall_s']:.1f}"),
+        ("compile wall, all at once (s)" + (", tracing in workers included" if extra else ""),
+         f"{env_res['compile_wall_s']:.1f}"),
         ("env steps/s", f"{env_res['env_steps_per_s']:.0f}"),
         ("physics steps/s (same scenes, batch)", f"{phys['physics_steps_per_s']:.0f}"),
         ("ratio env / physics", f"{res['ratio_env_over_physics']:.3f}"),
@@ -162,7 +266,7 @@ def main(argv=None) -> int:
     md = ["| metric | value |", "|---|---|"] + [f"| {a} | {b} |" for a, b in rows]
     out.with_suffix(".md").write_text(
         f"Command: `bench_env.py --batch {args.batch} --steps {args.steps} --groups {groups} "
-        f"--substeps {args.substeps}`\n\n" + "\n".join(md) + "\n")
+        f"--substeps {args.substeps} --workers {args.workers}`\n\n" + "\n".join(md) + "\n")
     return 0
 
 

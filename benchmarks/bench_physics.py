@@ -39,6 +39,7 @@ class BenchConfig:
     iterations: int | None = 8  # None: the scene's 50 (the envs use env.SOLVER_CAPS)
     ls_iterations: int | None = 8
     compile_threads: int = 1
+    workers: int = 0  # > 0: trace and compile each scene in its own process (compile_procs)
 
 
 def _parse(argv) -> BenchConfig:
@@ -59,10 +60,22 @@ def _parse(argv) -> BenchConfig:
     p.add_argument("--compile-threads", type=int, default=min(8, os.cpu_count() or 1),
                    help="programs compiled at once (default: min(8, CPUs)); the table's compile "
                         "times are each program's own, inflated when threads share the CPUs")
+    p.add_argument("--workers", type=int, default=None,
+                   help="trace each scene in its own process, this many at once, compiling "
+                        "here (default: one per scene up to the CPUs less one on >= 4 CPUs, else "
+                        "0: all in this process); scenes are timed as they arrive, then all "
+                        "again once every compile has finished")
     a = p.parse_args(argv)
+    from manimorph_jax import compile_procs
+
+    workers = a.workers if a.workers is not None else compile_procs.default_workers(
+        len(a.scenes) or 12)
+    if workers < 0:
+        p.error(f"--workers must be >= 0, got {workers}")
     return BenchConfig(scenes=tuple(a.scenes), batches=tuple(a.batches), steps=a.steps,
                        c_steps=a.c_steps, out=a.out, seed=a.seed, iterations=a.iterations,
-                       ls_iterations=a.ls_iterations, compile_threads=a.compile_threads)
+                       ls_iterations=a.ls_iterations, compile_threads=a.compile_threads,
+                       workers=workers)
 
 
 def _scene(name: str):
@@ -94,7 +107,8 @@ def bench_c(scene, steps: int) -> float:
 
 def mjx_programs(scene, batch: int, steps: int, seed: int, iterations: int | None = None,
                  ls_iterations: int | None = None):
-    """(init, rollout) lowered for `batch` worlds: init(key) -> data, rollout(data) -> data.
+    """Jitted init(key) -> data and rollout(data) -> data for `batch` worlds, with their
+    arguments: ((init, (key,)), (rollout, (abstract data,))).
 
     Lowering uses abstract shapes only, so programs for many scenes can be lowered and compiled
     before any of their (large) batched data exists on the device.
@@ -134,7 +148,17 @@ def mjx_programs(scene, batch: int, steps: int, seed: int, iterations: int | Non
     # vmap of a jitted one-world function: traced once unbatched, then batched as a jaxpr
     # (tracing MJX under vmap takes about twice as long).
     init_j, run_j = jax.jit(init), jax.jit(jax.vmap(jax.jit(rollout)))
-    return init_j.lower(key), run_j.lower(jax.eval_shape(init_j, key)), key
+    return (init_j, (key,)), (run_j, (jax.eval_shape(init_j, key),))
+
+
+def scene_programs(scene: str, batches: list[int], steps: int, seed: int,
+                   iterations: int | None, ls_iterations: int | None) -> dict:
+    """Builder for compile_procs: {(scene, batch, "init" | "run"): (jitted, args)}."""
+    obj, out = _scene(scene), {}
+    for b in batches:
+        out[scene, b, "init"], out[scene, b, "run"] = mjx_programs(
+            obj, b, steps, seed, iterations, ls_iterations)
+    return out
 
 
 def time_mjx(init_c, run_c, key) -> dict:
@@ -157,7 +181,9 @@ def _markdown(rows: list[dict], meta: dict) -> str:
             + " | ".join(f"MJX B={b} steps/s (compile s)" for b in batches) + " |")
     lines = [f"Physics throughput, {meta['device']} ({meta['when']}); MJX steps per timed scan: "
              f"{meta['steps']}; command: `{meta['command']}`",
-             f"All programs compiled in {meta.get('compile_wall_s', float('nan')):.0f} s wall, "
+             (f"Scenes traced in {meta['workers']} processes at once and compiled here, "
+              if meta.get("workers") else "All programs ")
+             + f"compiled in {meta.get('compile_wall_s', float('nan')):.0f} s wall, "
              f"{meta.get('compile_threads', 1)} at a time (a cell's compile time is its own, "
              "inflated when compiles share the CPUs).", "", head,
              "|" + "---|" * (3 + len(batches))]
@@ -204,28 +230,67 @@ def main(argv: list[str] | None = None) -> int:
         rows.append({"scene": name,
                      "pairs": len(list(collision_driver.geom_pairs(scene.mj_model))),
                      "c_steps_per_s": bench_c(scene, cfg.c_steps), "mjx": {}})
-    t = time.perf_counter()
-    lowered, keys = {}, {}
-    for name, scene in scene_objs.items():
-        for b in cfg.batches:
-            init_l, run_l, keys[name, b] = mjx_programs(scene, b, cfg.steps, cfg.seed,
-                                                        cfg.iterations, cfg.ls_iterations)
-            lowered[name, b, "init"], lowered[name, b, "run"] = init_l, run_l
-    meta["lower_s"] = time.perf_counter() - t
-    print(f"lowered {len(lowered)} programs in {meta['lower_s']:.1f} s; compiling "
-          f"{cfg.compile_threads} at a time", file=sys.stderr, flush=True)
-    compiled, compile_s, meta["compile_wall_s"] = xla_env.compile_all(lowered, cfg.compile_threads)
+    key = jax.random.PRNGKey(cfg.seed)
     meta["compile_threads"] = cfg.compile_threads
-    print(f"compiled in {meta['compile_wall_s']:.1f} s", file=sys.stderr, flush=True)
-    for row in rows:
+    meta["workers"] = cfg.workers
+
+    def time_scene(row, compiled, compile_s, during_compile: bool):
         name = row["scene"]
         for b in cfg.batches:
-            r = time_mjx(compiled[name, b, "init"], compiled[name, b, "run"], keys[name, b])
+            r = time_mjx(compiled[name, b, "init"], compiled[name, b, "run"], key)
             c_s = compile_s[name, b, "run"]
-            row["mjx"][str(b)] = {"compile_s": c_s, "steps_per_s": b * cfg.steps / r["run_s"], **r}
+            row["mjx"][str(b)] = {"compile_s": c_s, "steps_per_s": b * cfg.steps / r["run_s"],
+                                  "timed_during_compile": during_compile, **r}
             print(f"{name} B={b}: {row['mjx'][str(b)]['steps_per_s']:.3g} steps/s, compile "
-                  f"{c_s:.1f} s", file=sys.stderr, flush=True)
-        md = _write(rows, meta, cfg.out)  # after every scene: a killed run keeps what it measured
+                  f"{c_s:.1f} s" + (" (timed while other scenes compile)" if during_compile
+                                    else ""), file=sys.stderr, flush=True)
+        return _write(rows, meta, cfg.out)  # after every scene: a killed run keeps what it measured
+
+    t = time.perf_counter()
+    if cfg.workers > 0:
+        from manimorph_jax import compile_procs
+
+        by_name = {r["scene"]: r for r in rows}
+        done = []
+
+        def on_done(i, programs, seconds):  # time each scene as it arrives, marked as such
+            done.append(names[i])
+            compile_s.update(seconds)
+            time_scene(by_name[names[i]], programs, compile_s, len(done) < len(names))
+
+        jobs = [{"scene": n, "batches": list(cfg.batches), "steps": cfg.steps, "seed": cfg.seed,
+                 "iterations": cfg.iterations, "ls_iterations": cfg.ls_iterations} for n in names]
+        compile_s: dict = {}
+        print(f"tracing and compiling {len(jobs)} scenes in {cfg.workers} processes",
+              file=sys.stderr, flush=True)
+
+        compiled, info = compile_procs.compile_in_processes(
+            str(pathlib.Path(__file__).resolve()) + ":scene_programs", jobs, cfg.workers,
+            cfg.compile_threads, log=lambda s: print(s, file=sys.stderr, flush=True),
+            on_done=on_done)
+        meta["compile_wall_s"] = info["wall_s"]
+        meta["jobs"] = [{"scene": n, **j} for n, j in zip(names, info["jobs"])]
+        print(f"traced and compiled in {info['wall_s']:.1f} s; timing again", file=sys.stderr,
+              flush=True)
+        for row in rows:
+            if any(x["timed_during_compile"] for x in row["mjx"].values()):
+                md = time_scene(row, compiled, compile_s, False)
+    else:
+        lowered = {}
+        for name, scene in scene_objs.items():
+            for b in cfg.batches:
+                progs = mjx_programs(scene, b, cfg.steps, cfg.seed, cfg.iterations,
+                                     cfg.ls_iterations)
+                for part, (fn, args) in zip(("init", "run"), progs):
+                    lowered[name, b, part] = fn.lower(*args)
+        meta["lower_s"] = time.perf_counter() - t
+        print(f"lowered {len(lowered)} programs in {meta['lower_s']:.1f} s; compiling "
+              f"{cfg.compile_threads} at a time", file=sys.stderr, flush=True)
+        compiled, compile_s, meta["compile_wall_s"] = xla_env.compile_all(lowered,
+                                                                         cfg.compile_threads)
+        print(f"compiled in {meta['compile_wall_s']:.1f} s", file=sys.stderr, flush=True)
+        for row in rows:
+            md = time_scene(row, compiled, compile_s, False)
     print(md)
     return 0
 

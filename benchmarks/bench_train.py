@@ -4,9 +4,11 @@
                                      [--out bench_train] [overrides such as --ppo.unroll-length 16]
 
 For each world count it builds the experiment, compiles the iteration's programs (at once,
-timed), times the first iteration and then `--iterations` more, and, on the same env and device, a jitted scan of
-`unroll_length` env steps with zero actions (physics, observations, rewards: the bound the
-training loop cannot beat). It prints a table and writes <out>.json and <out>.md.
+timed; the groups traced in worker processes where run.trace_workers allows, see TRAINING.md),
+times the first iteration and then `--iterations` more, and, on the same env and device, a
+jitted scan of `unroll_length` env steps with zero actions (physics, observations, rewards: the
+bound the training loop cannot beat; skipped with trace workers, as it would trace the whole
+multi-env here: bench_env.py measures it). It prints a table and writes <out>.json and <out>.md.
 """
 
 from __future__ import annotations
@@ -44,13 +46,15 @@ def bench(cfg: config.ExperimentConfig, iterations: int, fused: bool = False) ->
 
         trainer = trainer._replace(fns=ppo.make_train_fns(
             trainer.env, trainer.nets, cfg.ppo, mesh=trainer.fns.mesh, donate=True, split=False))
+    workers = 0 if fused else train.trace_workers(cfg, trainer)
+    t0 = time.perf_counter()
+    trainer.fns.compile(log=lambda msg: print(msg, flush=True),
+                        remote=train.remote_build(cfg, trainer.env, workers) if workers else None)
+    t_compile = time.perf_counter() - t0
     t0 = time.perf_counter()
     state = trainer.fns.init(jax.random.PRNGKey(cfg.seed))
     jax.block_until_ready(state)
     t_init = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    trainer.fns.compile(log=lambda msg: print(msg, flush=True))
-    t_compile = time.perf_counter() - t0
     t0 = time.perf_counter()
     state, _ = trainer.fns.iteration(state)
     jax.block_until_ready(state)
@@ -61,7 +65,20 @@ def bench(cfg: config.ExperimentConfig, iterations: int, fused: bool = False) ->
     jax.block_until_ready(state)
     t_iter = (time.perf_counter() - t0) / iterations
     steps = cfg.ppo.steps_per_iteration
-
+    row = {
+        "num_envs": cfg.ppo.num_envs,
+        "unroll_length": cfg.ppo.unroll_length,
+        "programs": "fused" if fused else "split",
+        "trace_workers": workers,
+        "compile_s": round(t_compile, 2),
+        "init_s": round(t_init, 2),
+        "first_iteration_s": round(t_first, 2),
+        "iteration_s": round(t_iter, 4),
+        "train_steps_per_s": round(steps / t_iter, 1),
+        "traces": trainer.fns.trace_count(),
+    }
+    if workers:  # the env-only baseline would trace the whole multi-env here: bench_env has it
+        return row
     env_run = _env_only(trainer.env, cfg.ppo.unroll_length)
     env_state = jax.jit(trainer.env.reset)(jax.random.PRNGKey(1))
     env_state = jax.block_until_ready(env_run(env_state))
@@ -70,19 +87,8 @@ def bench(cfg: config.ExperimentConfig, iterations: int, fused: bool = False) ->
         env_state = env_run(env_state)
     jax.block_until_ready(env_state)
     t_env = (time.perf_counter() - t0) / iterations
-    return {
-        "num_envs": cfg.ppo.num_envs,
-        "unroll_length": cfg.ppo.unroll_length,
-        "programs": "fused" if fused else "split",
-        "init_s": round(t_init, 2),
-        "compile_s": round(t_compile, 2),
-        "first_iteration_s": round(t_first, 2),
-        "iteration_s": round(t_iter, 4),
-        "train_steps_per_s": round(steps / t_iter, 1),
-        "env_steps_per_s": round(steps / t_env, 1),
-        "ratio_to_env": round(t_env / t_iter, 3),
-        "traces": trainer.fns.trace_count(),
-    }
+    return {**row, "env_steps_per_s": round(steps / t_env, 1),
+            "ratio_to_env": round(t_env / t_iter, 3)}
 
 
 def main(argv=None) -> int:
@@ -104,10 +110,11 @@ def main(argv=None) -> int:
         cfg = config.apply_overrides(base, ["--ppo.num-envs", str(n)])
         rows.append(bench(cfg, args.iterations, args.fused))
         r = rows[-1]
-        print(f"{args.exp} B={n}: {r['train_steps_per_s']:,.0f} train steps/s, "
-              f"{r['env_steps_per_s']:,.0f} env-only steps/s, ratio {r['ratio_to_env']:.2f}, "
-              f"compile {r['compile_s']:.1f} s, first iteration {r['first_iteration_s']:.1f} s",
-              flush=True)
+        env_part = (f"{r['env_steps_per_s']:,.0f} env-only steps/s, ratio {r['ratio_to_env']:.2f}, "
+                    if "env_steps_per_s" in r else "")
+        print(f"{args.exp} B={n}: {r['train_steps_per_s']:,.0f} train steps/s, {env_part}"
+              f"compile {r['compile_s']:.1f} s ({r['trace_workers']} trace workers), first "
+              f"iteration {r['first_iteration_s']:.1f} s", flush=True)
     meta = {
         "command": " ".join([Path(sys.argv[0]).name] + (argv if argv is not None else sys.argv[1:])),
         "experiment": args.exp,
@@ -118,11 +125,11 @@ def main(argv=None) -> int:
         "net": type(base.net).__name__,
     }
     Path(f"{args.out}.json").write_text(json.dumps({"meta": meta, "rows": rows}, indent=2) + "\n")
-    cols = ["num_envs", "programs", "compile_s", "train_steps_per_s", "env_steps_per_s",
-            "ratio_to_env", "iteration_s", "first_iteration_s"]
+    cols = ["num_envs", "programs", "trace_workers", "compile_s", "init_s", "train_steps_per_s",
+            "env_steps_per_s", "ratio_to_env", "iteration_s", "first_iteration_s"]
     md = [f"# bench_train: {args.exp} on {meta['device']} (jax {meta['jax']})", "",
           f"`{meta['command']}`", "", "| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
-    md += ["| " + " | ".join(str(r[c]) for c in cols) + " |" for r in rows]
+    md += ["| " + " | ".join(str(r.get(c, "-")) for c in cols) + " |" for r in rows]
     Path(f"{args.out}.md").write_text("\n".join(md) + "\n")
     print("\n".join(md[4:]))
     return 0

@@ -4,7 +4,7 @@
 #   bash benchmarks/gpu_suite.sh [OUTDIR] [STAGE ...]      (DRY=1 prints the commands only)
 #
 # Stages (default: all, in this order), each under its own time limit (seconds, env vars):
-#   physics  bench_physics.py, all 12 task scenes at 16384 worlds, default solver caps  (T_PHYS=900)
+#   physics  bench_physics.py, all 12 task scenes at 1024/4096/16384 worlds, default caps (T_PHYS=900)
 #   env      bench_env.py, 12 groups (multi_osc), 8192 worlds                             (T_ENV=240)
 #   train    bench_train.py, multi_osc at 8192 worlds, 2 timed iterations                 (T_TRAIN=360)
 #   eval     bench_eval.py, multi_osc, 1000 episodes per scene of 100 steps              (T_EVAL=300)
@@ -32,7 +32,7 @@ run() {  # run NAME LIMIT CMD...
 PY=${PY:-python3}
 for s in $STAGES; do
     case $s in
-    physics) run physics "${T_PHYS:-900}" $PY benchmarks/bench_physics.py --batches 16384 --steps 100 --compile-threads 12 \
+    physics) run physics "${T_PHYS:-900}" $PY benchmarks/bench_physics.py --batches 1024 4096 16384 --steps 100 --compile-threads 16 \
                  --c-steps 1000 --out "$OUT_DIR/physics" \
                  --scenes Jaco_Lift Jaco_Door Jaco_Wipe IIWA_Lift IIWA_Door IIWA_Wipe Kinova3_Lift \
                  Kinova3_Door Kinova3_Wipe Sawyer_Lift Sawyer_Door Sawyer_Wipe ;;

@@ -366,3 +366,37 @@ def test_two_devices_match_one_device(tiny_setup, tmp_path):
     # Same math on a different partitioning: equal up to float reassociation.
     diff = max(float(np.abs(a - b).max()) for a, b in zip(one, two))
     assert diff < 1e-4, diff
+
+
+def test_worker_traced_parts_match_in_process():
+    """TrainFns.compile(remote=...): each group's reset and rollout traced in its own worker
+    process (compile_procs), compiled here, trains exactly like the in-process programs (toy MJX
+    multi-env of two groups, OSC and JNT)."""
+    sys.path.insert(0, str(ROOT / "tests"))
+    import remote_parts
+
+    env, cfg = remote_parts.toy_env(), remote_parts.ppo_config()
+    local = ppo.make_train_fns(env, TinyNets(), cfg, mesh=ppo.make_mesh(1))
+    remote = ppo.make_train_fns(env, TinyNets(), cfg, mesh=ppo.make_mesh(1))
+    jobs = [{"part": i, "metric_names": list(env.multi.metric_names),
+             "sizes": [env.f_obs, env.f_ctx]} for i in range(2)]
+    assert local.compile() > 0
+    assert remote.compile(remote=ppo.RemoteBuild(
+        str(ROOT / "tests" / "remote_parts.py") + ":toy_parts", jobs, 2)) > 0
+    a, b = local.init(jax.random.PRNGKey(1)), remote.init(jax.random.PRNGKey(1))
+    for x, y in zip(jax.tree.leaves(a.env_state), jax.tree.leaves(b.env_state)):
+        np.testing.assert_array_equal(np.asarray(x), np.asarray(y))  # the workers' resets
+    for _ in range(2):
+        a, ma = local.iteration(a)
+        b, mb = remote.iteration(b)
+    assert sorted(ma) == sorted(mb)
+    for k in ma:
+        np.testing.assert_allclose(np.asarray(ma[k]), np.asarray(mb[k]), rtol=2e-5, atol=1e-6, err_msg=k)
+    for x, y in zip(jax.tree.leaves((a.params, a.env_state, a.episode, a.normalizer)),
+                    jax.tree.leaves((b.params, b.env_state, b.episode, b.normalizer))):
+        np.testing.assert_allclose(np.asarray(x), np.asarray(y), rtol=2e-5, atol=1e-6)
+    assert local.trace_count() == 1 and remote.trace_count() == 1
+    penv, pcfg = tiny_parts()
+    fused = ppo.make_train_fns(penv, TinyNets(), pcfg, mesh=ppo.make_mesh(1), split=False)
+    with pytest.raises(ValueError, match="needs an env with parts"):
+        fused.compile(remote=ppo.RemoteBuild("x:y", []))

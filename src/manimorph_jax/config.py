@@ -188,6 +188,10 @@ class RunConfig:
       time_limit_s: wall-clock budget of this invocation in seconds, counted from the start of
         training (compilation included; None: no limit). When an iteration ends past it, the
         run checkpoints, runs its final evaluation and stops; --resume continues it.
+      trace_workers: processes that trace the MJX groups' training programs in parallel
+        (compile_procs; the same programs, compiled here). None: one per group, up to the
+        CPUs less one, where there are >= 2 groups, >= 4 CPUs, one device and one process;
+        0: trace everything in this process.
     """
 
     out_dir: str = "runs"
@@ -201,6 +205,7 @@ class RunConfig:
     tensorboard: bool = True
     stop_after: int | None = None
     time_limit_s: float | None = None
+    trace_workers: int | None = None
 
     def __post_init__(self):
         for name in ("log_every", "checkpoint_every", "keep_checkpoints"):
@@ -210,6 +215,8 @@ class RunConfig:
             raise ConfigError(f"run.time_limit_s must be positive, got {self.time_limit_s}")
         if self.eval_episodes < 0 or self.eval_every < 0 or self.num_devices < 0:
             raise ConfigError("run.eval_episodes, run.eval_every and run.num_devices must be >= 0")
+        if self.trace_workers is not None and self.trace_workers < 0:
+            raise ConfigError(f"run.trace_workers must be >= 0, got {self.trace_workers}")
 
 
 @dataclasses.dataclass(frozen=True, kw_only=True)

@@ -84,9 +84,16 @@ class MultiEnv:
         self.offsets = tuple(offs)
         self.batch = offs[-1]
         if metric_names is None:
+            # A group's metric names are its task's reward terms (robot-independent): one
+            # shape-only reset per task kind, jitted so that batch_reset reuses its trace.
             names: dict[str, None] = {}
+            seen = set()
             for g in self.groups:
-                terms = jax.eval_shape(g.env.reset, jax.random.PRNGKey(0)).metrics
+                kind = (type(g.env.task), repr(getattr(g.env.task, "cfg", None)))
+                if kind in seen:
+                    continue
+                seen.add(kind)
+                terms = jax.eval_shape(jax.jit(g.env.reset), jax.random.PRNGKey(0)).metrics
                 names.update(dict.fromkeys(terms))
             metric_names = tuple(names)
         self.metric_names = tuple(metric_names)
@@ -98,6 +105,17 @@ class MultiEnv:
     def part_state(self, state: MultiState, i: int) -> MultiState:
         """Group i's state as `group_env(i)` sees it."""
         return self.group_env(i)._view([state.groups[i]])
+
+    def from_groups(self, group_states: Sequence[env_lib.State]) -> MultiState:
+        """The MultiState of per-group env states (`reset`'s result from its groups' resets:
+        `reset(key)` equals `from_groups([reset_group(i, k) for i, k in enumerate(split)])`
+        with `split = jax.random.split(key, len(groups))`)."""
+        return self._view(list(group_states))
+
+    def reset_group(self, i: int, key: jax.Array) -> env_lib.State:
+        """Group i's part of `reset`, given its key (see from_groups)."""
+        g = self.groups[i]
+        return env_lib.batch_reset(g.env, key, g.batch)
 
     def join(self, states: Sequence[MultiState]) -> MultiState:
         """States of `group_env(i)` for every group i, in order, as one MultiState."""
@@ -124,8 +142,7 @@ class MultiEnv:
     def reset(self, key: jax.Array) -> MultiState:
         """All groups' worlds reset with independent keys."""
         keys = jax.random.split(key, len(self.groups))
-        states = [env_lib.batch_reset(g.env, k, g.batch) for g, k in zip(self.groups, keys)]
-        return self._view(states)
+        return self.from_groups([self.reset_group(i, k) for i, k in enumerate(keys)])
 
     def step(self, state: MultiState, action: jax.Array) -> MultiState:
         """One control step of every world. action: [B, N_MAX, A_SLOT]."""
@@ -182,13 +199,15 @@ def groups_for(name: str, batch: int) -> list[GroupSpec]:
 
 
 def make_multi_env(groups: str | Sequence[GroupSpec], batch: int | None = None,
-                   cfg: env_lib.EnvConfig | None = None) -> MultiEnv:
+                   cfg: env_lib.EnvConfig | None = None,
+                   metric_names: Sequence[str] | None = None) -> MultiEnv:
     """Loads scenes and tasks for the groups and builds the MultiEnv.
 
     Args:
       groups: a name for groups_for (then `batch` is required) or explicit GroupSpecs.
       batch: total worlds for a named set.
       cfg: EnvConfig template (its control is replaced by each group's).
+      metric_names: the metric names (default: the union of the groups' own).
     """
     if isinstance(groups, str):
         if batch is None:
@@ -200,4 +219,4 @@ def make_multi_env(groups: str | Sequence[GroupSpec], batch: int | None = None,
         e = env_lib.make_env(gs.robot, gs.task, dataclasses.replace(cfg, control=gs.control),
                              variant=gs.variant)
         out.append(Group(e, gs.batch))
-    return MultiEnv(out)
+    return MultiEnv(out, metric_names)

@@ -236,6 +236,60 @@ def _rollout_scan(env, policy, env_state, episode, key, unroll_length):
     return env_state, episode, traj, finished, env_means
 
 
+def _policy(nets: "Networks", cfg: PPOConfig, params, normalizer,
+            rows: tuple[int, int] | None = None):
+    """(obs, key) -> (action, log_prob) of the current policy (see distributions.sample on
+    `rows`: this batch's rows of noise drawn for a larger one)."""
+
+    def act(obs, key):
+        nobs = normalize_obs(obs, normalizer, cfg.obs_clip) if cfg.normalize_observations else obs
+        mean, log_std = nets.policy_apply(params, nobs)
+        action = distributions.sample(key, mean, log_std, rows=rows)
+        return action, distributions.log_prob(mean, log_std, action, obs.act_mask)
+
+    return act
+
+
+def _part_rollout(sub: Env, nets: "Networks", cfg: PPOConfig, offset: int, size: int,
+                  params, normalizer, key, episode: EpisodeStats, state):
+    """One part's rollout (worlds offset .. offset + size of the whole batch) from the whole
+    batch's episode stats and the part's env state; the action noise is drawn for all
+    cfg.num_envs worlds and sliced, so the samples equal a whole-batch rollout's."""
+    _, k_roll, _ = jax.random.split(key, 3)
+    episode = jax.tree.map(lambda x: x[offset:offset + size], episode)
+    policy = _policy(nets, cfg, params, normalizer, rows=(offset, cfg.num_envs))
+    return _rollout_scan(sub, policy, state, episode, k_roll, cfg.unroll_length)
+
+
+def part_programs(sub: Env, nets: "Networks", cfg: PPOConfig, index: int, offset: int
+                  ) -> dict[tuple, tuple[Callable, tuple]]:
+    """Part `index`'s reset and rollout programs, for tracing in a worker process
+    (compile_procs; `TrainFns.compile(remote=...)`): {("reset", index): (jitted, args),
+    ("rollout", index): (jitted, args)} with abstract args.
+
+    sub: the part alone (e.g. a multi-env of one group with the whole env's metric names)
+      with `reset_group(0, key) -> raw state` and `part_from_raw(raw) -> state`.
+    reset(key_i) -> raw part state, key_i being the part's key of
+      jax.random.split(init's env key, number of parts).
+    rollout(params, normalizer, key, episode, raw) -> what a part rollout returns, where key
+      is the TrainState's key and episode the whole batch's EpisodeStats.
+    """
+    reset = jax.jit(lambda k: sub.reset_group(0, k))
+    key = jax.ShapeDtypeStruct((2,), jnp.uint32)
+    raw = jax.eval_shape(reset, key)
+    obs = jax.eval_shape(lambda r: jax.tree.map(lambda x: x[:1], sub.part_from_raw(r).obs), raw)
+    params = jax.eval_shape(nets.init, key, obs)
+    normalizer = jax.eval_shape(lambda: init_normalizer(obs.tokens.shape[-1], obs.tokens.shape[-2]))
+    episode = jax.eval_shape(lambda: EpisodeStats.zeros(cfg.num_envs))
+
+    def run(params, normalizer, key, episode, raw):
+        return _part_rollout(sub, nets, cfg, offset, sub.num_envs, params, normalizer, key,
+                             episode, sub.part_from_raw(raw))
+
+    return {("reset", index): (reset, (key,)),
+            ("rollout", index): (jax.jit(run), (params, normalizer, key, episode, raw))}
+
+
 def _rollout_metrics(traj: Transition, finished, env_means) -> dict[str, jax.Array]:
     metrics = _episode_metrics(finished, traj.obs.task_id, traj.obs.robot_id)
     metrics.update({_metric_name(k): jnp.mean(v) for k, v in env_means.items()})
@@ -452,6 +506,17 @@ def sgd_epoch(
 # ----------------------------------------------------------------------------- factory
 
 
+class RemoteBuild(NamedTuple):
+    """How worker processes rebuild the parts' programs (`TrainFns.compile(remote=...)`):
+    compile_procs builder "module:function" returning `part_programs(...)` for one part,
+    one job (keyword arguments, JSON values) per part in order, and processes at once
+    (None: all)."""
+
+    builder: str
+    jobs: list[dict[str, Any]]
+    workers: int | None = None
+
+
 class TrainFns(NamedTuple):
     """What `make_train_fns` builds.
 
@@ -462,8 +527,9 @@ class TrainFns(NamedTuple):
         guard: 1 after the first iteration, and it stays 1).
       mesh: the device mesh.
       abstract_state: () -> TrainState of jax.ShapeDtypeStruct with shardings (for restoring).
-      compile: (threads=None, log=None) -> seconds; compiles the iteration's programs ahead of
-        time, at once (optional: without it each compiles at its first call).
+      compile: (threads=None, log=None, remote=None) -> seconds; compiles the iteration's
+        programs ahead of time, at once (optional: without it each compiles at its first call);
+        with remote (RemoteBuild) the parts are traced in worker processes.
     """
 
     init: Callable[[jax.Array], TrainState]
@@ -532,13 +598,7 @@ def make_train_fns(
         return jax.lax.with_sharding_constraint(tree, _batch_shardings(tree, mesh))
 
     def policy_fn(params, normalizer, rows: tuple[int, int] | None = None):
-        def act(obs, key):
-            nobs = normalize_obs(obs, normalizer, cfg.obs_clip) if cfg.normalize_observations else obs
-            mean, log_std = nets.policy_apply(params, nobs)
-            action = distributions.sample(key, mean, log_std, rows=rows)
-            return action, distributions.log_prob(mean, log_std, action, obs.act_mask)
-
-        return act
+        return _policy(nets, cfg, params, normalizer, rows)
 
     def values_of(params, normalizer, obs):
         """V over [T, B] observations, one time step at a time to bound memory."""
@@ -610,11 +670,8 @@ def make_train_fns(
 
         def run(ts: TrainState):
             traces[f"rollout{i}"] = traces.get(f"rollout{i}", 0) + 1
-            _, k_roll, _ = jax.random.split(ts.key, 3)
-            episode = jax.tree.map(lambda x: x[offset:offset + size], ts.episode)
-            policy = policy_fn(ts.params, ts.normalizer, rows=(offset, cfg.num_envs))
-            outs = _rollout_scan(sub, policy, env.part_state(ts.env_state, i), episode, k_roll,
-                                 cfg.unroll_length)
+            outs = _part_rollout(sub, nets, cfg, offset, size, ts.params, ts.normalizer, ts.key,
+                                 ts.episode, env.part_state(ts.env_state, i))
             if n_dev == 1:
                 return outs
             return jax.lax.with_sharding_constraint(outs, part_out_shardings(outs))
@@ -642,9 +699,17 @@ def make_train_fns(
         roll_metrics = _rollout_metrics(traj, jax.tree.map(cat(1), *finished), env_means)
         return learn(ts, env.join(states), jax.tree.map(cat(0), *episodes), traj, roll_metrics)
 
+    remote_resets: list = []  # per-part reset programs from compile(remote=...)
+
+    def reset_env(k_env):
+        if not remote_resets:
+            return jax.jit(env.reset)(k_env)
+        keys = jax.random.split(k_env, len(remote_resets))
+        return env.from_groups([r(k) for r, k in zip(remote_resets, keys)])
+
     def init(key: jax.Array) -> TrainState:
         k_env, k_net, k_train = jax.random.split(key, 3)
-        env_state = jax.jit(env.reset)(k_env)
+        env_state = reset_env(k_env)
         sample_obs = jax.tree.map(lambda x: x[:1], env_state.obs)
         params = jax.jit(nets.init)(k_net, sample_obs)
         normalizer = init_normalizer(env_state.obs.tokens.shape[-1], env_state.obs.tokens.shape[-2])
@@ -675,48 +740,98 @@ def make_train_fns(
             iteration=replicated,
         )
 
-    # Shardings depend only on the TrainState's structure (a shape-only trace of init); the
-    # programs pin the state's outputs to its inputs' placement so that they never recompile.
-    abstract = jax.eval_shape(init, jax.random.PRNGKey(0))
-    shardings = state_shardings(abstract)
+    # Shardings depend only on the TrainState's structure (a shape-only trace of init, made
+    # when first needed: compile(remote=...) makes it from the workers' resets); the programs
+    # pin the state's outputs to its inputs' placement so that they never recompile.
+    lazy: dict[str, Any] = {}
+
+    def abstract_and_shardings():
+        if "abstract" not in lazy:
+            lazy["abstract"] = jax.eval_shape(init, jax.random.PRNGKey(0))
+            lazy["shardings"] = state_shardings(lazy["abstract"])
+        return lazy["abstract"], lazy["shardings"]
+
     donated = (0,) if donate else ()
-    abstract_state = lambda: jax.tree.map(
-        lambda x, s: jax.ShapeDtypeStruct(x.shape, x.dtype, sharding=s), abstract, shardings
-    )
+
+    def abstract_state():
+        abstract, shardings = abstract_and_shardings()
+        return jax.tree.map(lambda x, s: jax.ShapeDtypeStruct(x.shape, x.dtype, sharding=s),
+                            abstract, shardings)
+
+    def jitted(name: str):
+        """The in-process jitted programs, made on first use (they need the shardings)."""
+        if name not in lazy:
+            shardings = abstract_and_shardings()[1]
+            if name == "rollouts":
+                lazy[name] = [jax.jit(part_rollout(i, *p), in_shardings=(shardings,))
+                              for i, p in enumerate(parts)]
+            elif name == "update":
+                lazy[name] = jax.jit(update, out_shardings=(shardings, replicated),
+                                     donate_argnums=donated)
+            else:
+                lazy[name] = jax.jit(iteration, in_shardings=(shardings,),
+                                     out_shardings=(shardings, replicated), donate_argnums=donated)
+        return lazy[name]
+
     compiled: dict[str, Any] = {}
     if parts:
-        rollouts = [jax.jit(part_rollout(i, *p), in_shardings=(shardings,)) for i, p in enumerate(parts)]
-        learn_j = jax.jit(update, out_shardings=(shardings, replicated), donate_argnums=donated)
-
         def run_iteration(ts):
-            outs = tuple(r(ts) for r in compiled.get("rollouts", rollouts))
-            return compiled.get("update", learn_j)(ts, outs)
+            outs = tuple(r(ts) for r in compiled.get("rollouts") or jitted("rollouts"))
+            return (compiled.get("update") or jitted("update"))(ts, outs)
+
+        def lower_update(ts, outs_shapes):
+            outs = tuple(jax.tree.map(lambda x, sh: jax.ShapeDtypeStruct(x.shape, x.dtype, sharding=sh),
+                                      o, part_out_shardings(o)) for o in outs_shapes)
+            return jitted("update").lower(ts, outs)
 
         def lower_all():
             ts = abstract_state()
-            lows = [r.lower(ts) for r in rollouts]
-            outs = tuple(jax.tree.map(lambda x, sh: jax.ShapeDtypeStruct(x.shape, x.dtype, sharding=sh),
-                                      low.out_info, part_out_shardings(low.out_info))
-                         for low in lows)
+            lows = [r.lower(ts) for r in jitted("rollouts")]
             return {**{f"rollout{i}": low for i, low in enumerate(lows)},
-                    "update": learn_j.lower(ts, outs)}
+                    "update": lower_update(ts, [low.out_info for low in lows])}
 
         def keep(done):
-            compiled["rollouts"] = [done[f"rollout{i}"] for i in range(len(rollouts))]
+            compiled["rollouts"] = [done[f"rollout{i}"] for i in range(len(parts))]
             compiled["update"] = done["update"]
     else:
-        jitted = jax.jit(iteration, in_shardings=(shardings,), out_shardings=(shardings, replicated),
-                         donate_argnums=donated)
-
         def run_iteration(ts):
-            return compiled.get("iteration", jitted)(ts)
+            return (compiled.get("iteration") or jitted("iteration"))(ts)
 
-        lower_all = lambda: {"iteration": jitted.lower(abstract_state())}
+        lower_all = lambda: {"iteration": jitted("iteration").lower(abstract_state())}
         keep = compiled.update
 
-    def compile_programs(threads: int | None = None, log: Callable[[str], None] | None = None) -> float:
+    def compile_remote(remote: "RemoteBuild", threads, log) -> None:
+        """The parts' reset and rollout programs traced in worker processes, the update here."""
+        from manimorph_jax import compile_procs
+
+        def after_traces(programs):
+            remote_resets[:] = [programs["reset", i] for i in range(len(parts))]
+            lazy.pop("abstract", None)  # now made from the workers' resets
+            return {"update": lower_update(abstract_state(), [
+                programs["rollout", i].out_shapes for i in range(len(parts))])}
+
+        done, _ = compile_procs.compile_in_processes(
+            remote.builder, remote.jobs, remote.workers, threads, log=log,
+            after_traces=after_traces)
+
+        def rollout_of(i):
+            prog = done["rollout", i]
+            return lambda ts: prog(ts.params, ts.normalizer, ts.key, ts.episode,
+                                   env.part_raw(ts.env_state, i))
+
+        compiled["rollouts"] = [rollout_of(i) for i in range(len(parts))]
+        compiled["update"] = done["update"]
+
+    def compile_programs(threads: int | None = None, log: Callable[[str], None] | None = None,
+                         remote: "RemoteBuild | None" = None) -> float:
         """Traces and compiles the iteration's programs ahead of time, compiling them at once
-        in threads (xla_env.compile_all); later iterations use them. Returns wall seconds."""
+        in threads (xla_env.compile_all); later iterations use them. Returns wall seconds.
+
+        remote: trace each part's reset and rollout in its own worker process instead
+          (RemoteBuild; one device, one process, an env with parts and `part_raw`,
+          `from_groups`); then `init` resets through the workers' programs too. Call it
+          before `init` and `abstract_state`.
+        """
         import time
 
         from manimorph_jax import xla_env
@@ -724,6 +839,16 @@ def make_train_fns(
         if compiled:
             return 0.0
         t = time.perf_counter()
+        if remote is not None:
+            if not parts or n_dev != 1 or jax.process_count() != 1:
+                raise ValueError("compile(remote=...) needs an env with parts, one device and "
+                                 "one process")
+            compile_remote(remote, threads, log)
+            if log:
+                log(f"compiled {2 * len(parts) + 1} training program(s) in "
+                    f"{time.perf_counter() - t:.1f} s ({len(parts)} parts traced in "
+                    f"{remote.workers or len(parts)} worker processes)")
+            return time.perf_counter() - t
         lows = lower_all()
         t_low = time.perf_counter() - t
         done, _, _ = xla_env.compile_all(lows, threads)

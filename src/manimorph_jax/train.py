@@ -42,9 +42,16 @@ class Trainer(NamedTuple):
     evaluate: Any
 
 
-def make_env(cfg: ExperimentConfig, envs_per_group: int):
-    """Builds the batched env of `cfg.env` with `envs_per_group` worlds in each group."""
+def make_env(cfg: ExperimentConfig, envs_per_group: int, *, only_group: int | None = None,
+             metric_names: tuple[str, ...] | None = None, sizes: tuple[int, int] | None = None):
+    """Builds the batched env of `cfg.env` with `envs_per_group` worlds in each group.
+
+    only_group, metric_names, sizes: group `only_group` alone, with the whole env's metric
+    names and (f_obs, f_ctx) (MJX only; a worker tracing one group's programs).
+    """
     groups = tuple((g.robot, g.task, g.control, envs_per_group) for g in cfg.env.groups)
+    if only_group is not None:
+        groups = groups[only_group:only_group + 1]
     if cfg.env.kind == "reacher":
         from manimorph_jax.reacher import Reacher
 
@@ -55,8 +62,27 @@ def make_env(cfg: ExperimentConfig, envs_per_group: int):
     specs = [multi_env.GroupSpec(robot=r, task=t, control=c, batch=n) for r, t, c, n in groups]
     multi = multi_env.make_multi_env(specs, cfg=env_lib.EnvConfig(
         horizon=cfg.env.episode_length, solver_iterations=cfg.env.solver_iterations,
-        ls_iterations=cfg.env.ls_iterations))
-    return MjxEnv(multi, reach_reward=cfg.env.reward == "reach")
+        ls_iterations=cfg.env.ls_iterations), metric_names=metric_names)
+    return MjxEnv(multi, reach_reward=cfg.env.reward == "reach",
+                  _sizes=tuple(sizes) if sizes else None)
+
+
+def part_programs(experiment: dict, part: int, metric_names: list[str], sizes: list[int]) -> dict:
+    """compile_procs builder (runs in a worker): ppo.part_programs of one group of an
+    experiment config (config.to_dict), with the whole env's metric names and sizes."""
+    cfg = config.from_dict(experiment)
+    env = make_env(cfg, cfg.envs_per_group, only_group=part, metric_names=tuple(metric_names),
+                   sizes=tuple(sizes))
+    nets = make_networks(cfg, env)
+    return ppo.part_programs(env, nets, cfg.ppo, part, part * cfg.envs_per_group)
+
+
+def remote_build(cfg: ExperimentConfig, env, workers: int | None = None) -> ppo.RemoteBuild:
+    """The RemoteBuild of `cfg`'s training programs (one worker job per group)."""
+    data = config.to_dict(cfg)
+    jobs = [{"experiment": data, "part": i, "metric_names": list(env.multi.metric_names),
+             "sizes": [env.f_obs, env.f_ctx]} for i in range(len(env.multi.groups))]
+    return ppo.RemoteBuild("manimorph_jax.train:part_programs", jobs, workers)
 
 
 class MjxEnv:
@@ -113,6 +139,24 @@ class MjxEnv:
 
     def join(self, states):
         return self._reward(self.multi.join(states))
+
+    # Worker-traced parts (ppo.part_programs, TrainFns.compile(remote=...)):
+    def reset_group(self, i: int, key: jax.Array):
+        """Group i's raw env state after reset (see MultiEnv.reset_group)."""
+        return self.multi.reset_group(i, key)
+
+    def from_groups(self, raws):
+        """`reset`'s state from the groups' raw reset states."""
+        return self.multi.from_groups(raws)
+
+    def part_raw(self, state, i: int):
+        """Group i's raw env state (no computation)."""
+        return state.groups[i]
+
+    def part_from_raw(self, raw):
+        """This one-group env's state (as `part_state` of a whole env gives it) from its raw
+        group state."""
+        return self.part_state(self.multi.from_groups([raw]), 0)
 
 
 def make_networks(cfg: ExperimentConfig, env):
@@ -220,6 +264,23 @@ def evaluate(trainer: Trainer, cfg: ExperimentConfig, state: ppo.TrainState) -> 
             and out.get("eval/episodes/" + k.rsplit("/", 1)[1], 1.0) == 0.0)}
 
 
+def trace_workers(cfg: ExperimentConfig, trainer: Trainer) -> int:
+    """Worker processes for tracing the training programs (run.trace_workers; 0: none)."""
+    n_groups = len(cfg.env.groups)
+    if cfg.run.trace_workers is not None:
+        n = min(cfg.run.trace_workers, n_groups)
+    else:
+        from manimorph_jax import compile_procs
+
+        n = compile_procs.default_workers(n_groups)
+    if n and (cfg.env.kind != "mjx" or trainer.fns.mesh.devices.size != 1
+              or jax.process_count() != 1):
+        if cfg.run.trace_workers:
+            raise ConfigError("run.trace_workers needs env.kind=mjx, one device and one process")
+        return 0
+    return n
+
+
 def new_run_dir(cfg: ExperimentConfig) -> Path:
     name = cfg.run.name or time.strftime("%Y%m%d-%H%M%S", time.gmtime())
     return Path(cfg.run.out_dir) / cfg.name / name
@@ -255,6 +316,11 @@ def train(
     trainer = build(cfg)
     fns = trainer.fns
     ckpt_dir = run_dir / "checkpoints"
+    t_start = time.monotonic()
+    workers = trace_workers(cfg, trainer)
+    if workers:  # the groups' programs traced in worker processes, before init needs them
+        fns.compile(log=None if quiet else (lambda msg: print(msg, flush=True)),
+                    remote=remote_build(cfg, trainer.env, workers))
     if resume:
         state, step = checkpoint.restore(ckpt_dir, fns.abstract_state())
         if int(state.iteration) != step:
@@ -283,7 +349,7 @@ def train(
     if not quiet:
         print(f"run {run_dir}: {cfg.name}, {cfg.ppo.num_envs} worlds on {fns.mesh.devices.size} "
               f"device(s), iterations {start} -> {stop} of {total}", flush=True)
-    t_start, timed_out = time.monotonic(), False
+    timed_out = False
     if start < stop:  # the iteration's programs, compiled at once (a no-op once compiled)
         fns.compile(log=None if quiet else (lambda msg: print(msg, flush=True)))
     if (stop == total or cfg.run.time_limit_s is not None or cfg.run.eval_every) and jax.process_count() == 1:

@@ -1,0 +1,64 @@
+"""Builders that worker processes import by path (compile_procs): the toy MJX multi-env of
+test_env with test_ppo's TinyNets, rebuilt from JSON arguments alone."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+B_GROUP = 3
+CFG = dict(num_envs=2 * B_GROUP, unroll_length=3, num_minibatches=2, num_epochs=2,
+           num_timesteps=10**6)
+
+
+def toy_env(only_group: int | None = None, metric_names=None, sizes=None):
+    """Two toy groups (OSC reaching, JNT reaching with termination), B_GROUP worlds each, as
+    train.MjxEnv; `only_group`: that group alone with the whole env's metric names."""
+    from test_env import N_SUB, ReachTask, toy_scene
+
+    from manimorph_jax import env as env_lib
+    from manimorph_jax import multi_env as menv
+    from manimorph_jax.train import MjxEnv
+
+    scene = toy_scene()
+    groups = [
+        menv.Group(env_lib.Env(scene, ReachTask(scene, task_id=0),
+                               env_lib.EnvConfig(control="osc", n_substeps=N_SUB, horizon=5)), B_GROUP),
+        menv.Group(env_lib.Env(scene, ReachTask(scene, terminate_at=3, task_id=2),
+                               env_lib.EnvConfig(control="jnt", n_substeps=N_SUB, horizon=6)), B_GROUP),
+    ]
+    if only_group is not None:
+        groups = groups[only_group:only_group + 1]
+    me = menv.MultiEnv(groups, metric_names)
+    return MjxEnv(me, _sizes=tuple(sizes) if sizes else None)
+
+
+def ppo_config():
+    from manimorph_jax.config import PPOConfig
+
+    return PPOConfig(**CFG)
+
+
+def toy_parts(part: int, metric_names: list[str], sizes: list[int]) -> dict:
+    """compile_procs builder: ppo.part_programs of toy group `part`."""
+    from test_ppo import TinyNets
+
+    from manimorph_jax import ppo
+
+    env = toy_env(part, tuple(metric_names), sizes)
+    return ppo.part_programs(env, TinyNets(), ppo_config(), part, part * B_GROUP)
+
+
+def square(n: int, batch: int) -> dict:
+    """compile_procs builder: x -> x * x + n over [batch] (n is baked into the program)."""
+    import jax
+    import jax.numpy as jnp
+
+    return {("square", n): (jax.jit(lambda x: {"y": x * x + n}),
+                            (jax.ShapeDtypeStruct((batch,), jnp.float32),))}
+
+
+def broken() -> dict:
+    raise ValueError("this builder always fails")
