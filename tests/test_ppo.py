@@ -282,6 +282,16 @@ def test_iteration_compiles_once_and_updates(tiny_setup):
     assert int(state.normalizer.count.lo[6]) == 0
 
 
+def _assert_same_training(a, ma, b, mb):
+    """Two runs' TrainStates (params, env state, episode stats, normaliser) and metrics agree."""
+    assert sorted(ma) == sorted(mb)
+    for k in ma:
+        np.testing.assert_allclose(np.asarray(ma[k]), np.asarray(mb[k]), rtol=2e-5, atol=1e-6, err_msg=k)
+    for x, y in zip(jax.tree.leaves((a.params, a.env_state, a.episode, a.normalizer)),
+                    jax.tree.leaves((b.params, b.env_state, b.episode, b.normalizer))):
+        np.testing.assert_allclose(np.asarray(x), np.asarray(y), rtol=2e-5, atol=1e-6)
+
+
 def test_split_programs_match_one_program():
     """Per-group rollout programs + an update program (compiled at once, ahead of time) train
     exactly like the single fused program."""
@@ -297,12 +307,7 @@ def test_split_programs_match_one_program():
         a, ma = split.iteration(a)
         b, mb = fused.iteration(b)
     assert split.trace_count() == 1 and fused.trace_count() == 1
-    assert sorted(ma) == sorted(mb)
-    for k in ma:
-        np.testing.assert_allclose(np.asarray(ma[k]), np.asarray(mb[k]), rtol=2e-5, atol=1e-6, err_msg=k)
-    for x, y in zip(jax.tree.leaves((a.params, a.env_state, a.episode, a.normalizer)),
-                    jax.tree.leaves((b.params, b.env_state, b.episode, b.normalizer))):
-        np.testing.assert_allclose(np.asarray(x), np.asarray(y), rtol=2e-5, atol=1e-6)
+    _assert_same_training(a, ma, b, mb)
 
 
 def test_bad_setup_is_one_line_error(tiny_setup):
@@ -389,12 +394,7 @@ def test_worker_traced_parts_match_in_process():
     for _ in range(2):
         a, ma = local.iteration(a)
         b, mb = remote.iteration(b)
-    assert sorted(ma) == sorted(mb)
-    for k in ma:
-        np.testing.assert_allclose(np.asarray(ma[k]), np.asarray(mb[k]), rtol=2e-5, atol=1e-6, err_msg=k)
-    for x, y in zip(jax.tree.leaves((a.params, a.env_state, a.episode, a.normalizer)),
-                    jax.tree.leaves((b.params, b.env_state, b.episode, b.normalizer))):
-        np.testing.assert_allclose(np.asarray(x), np.asarray(y), rtol=2e-5, atol=1e-6)
+    _assert_same_training(a, ma, b, mb)
     assert local.trace_count() == 1 and remote.trace_count() == 1
     penv, pcfg = tiny_parts()
     fused = ppo.make_train_fns(penv, TinyNets(), pcfg, mesh=ppo.make_mesh(1), split=False)

@@ -182,6 +182,7 @@ def compile_in_processes(builder: str, jobs: Sequence[Mapping[str, Any]],
     t0 = time.perf_counter()
     out: dict[Any, Any] = {}
     info: dict[str, Any] = {"jobs": [None] * len(jobs), "compile_s": {}}
+    children: list[subprocess.Popen] = []
     with tempfile.TemporaryDirectory(prefix="compile_procs_") as tmp, \
             concurrent.futures.ThreadPoolExecutor(max(1, min(workers or len(jobs), len(jobs)))) \
             as procs, concurrent.futures.ThreadPoolExecutor(threads or 64) as compilers:
@@ -189,16 +190,18 @@ def compile_in_processes(builder: str, jobs: Sequence[Mapping[str, Any]],
             job_path, out_path = os.path.join(tmp, f"job{i}.json"), os.path.join(tmp, f"out{i}.pkl")
             pathlib.Path(job_path).write_text(json.dumps(dict(jobs[i])))
             t = time.perf_counter()
-            p = subprocess.run(
+            p = subprocess.Popen(
                 [sys.executable, "-c",
                  "import sys; from manimorph_jax.compile_procs import _worker; "
                  "_worker(sys.argv[1], sys.argv[2], sys.argv[3])",
                  builder, job_path, out_path],
                 env=_child_env(platform), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                 text=True)
+            children.append(p)
+            _, err = p.communicate()
             if p.returncode != 0 or not os.path.exists(out_path):
                 raise RuntimeError(f"trace job {i} ({builder} {json.dumps(dict(jobs[i]))[:200]}) "
-                                   f"failed with exit code {p.returncode}: {_error_line(p.stderr)}")
+                                   f"failed with exit code {p.returncode}: {_error_line(err)}")
             with open(out_path, "rb") as f:
                 res = pickle.load(f)
             res["wall_s"] = time.perf_counter() - t
@@ -212,6 +215,7 @@ def compile_in_processes(builder: str, jobs: Sequence[Mapping[str, Any]],
         left: dict[Any, int] = {}  # job -> programs still compiling
         mine: dict[Any, dict] = {}
         loaded: dict[Any, Program] = {}
+        waiting = {procs.submit(trace, i) for i in range(len(jobs))}
 
         def submit(i, key, lowered):
             c = compilers.submit(compile_one, key, lowered)
@@ -219,44 +223,55 @@ def compile_in_processes(builder: str, jobs: Sequence[Mapping[str, Any]],
             left[i] = left.get(i, 0) + 1
             waiting.add(c)
 
-        waiting = {procs.submit(trace, i) for i in range(len(jobs))}
-        traced = 0
-        while waiting:
-            finished, waiting = concurrent.futures.wait(
-                waiting, return_when=concurrent.futures.FIRST_COMPLETED)
-            for fut in finished:
-                if fut in pending:  # a compile
-                    i = pending.pop(fut)
-                    key, compiled, sec = fut.result()
-                    if key in loaded:
-                        loaded[key].compiled = compiled
-                        compiled = loaded[key]
-                    out[key] = mine.setdefault(i, {})[key] = compiled
-                    info["compile_s"][key] = sec
-                    left[i] -= 1
-                    if left[i] == 0 and i is not None:
-                        done = mine.pop(i)
-                        log(f"job {i + 1}/{len(jobs)} compiled after "
-                            f"{time.perf_counter() - t0:.1f} s (longest compile "
-                            f"{max(info['compile_s'][k] for k in done):.1f} s)")
-                        if on_done is not None:
-                            on_done(i, done, {k: info["compile_s"][k] for k in done})
-                    continue
-                i, res = fut.result()  # a trace
-                programs = res.pop("programs")
-                info["jobs"][i] = res
-                log(f"job {i + 1}/{len(jobs)} traced after {time.perf_counter() - t0:.1f} s "
-                    f"(import {res['import_s']:.1f} s, trace+export {res['trace_s']:.1f} s, "
-                    f"{len(programs)} programs)")
-                for key, (blob, in_tree, out_tree) in programs.items():
-                    loaded[key] = _load(blob, in_tree, out_tree, platform)
-                    submit(i, key, loaded[key].lower())
-                traced += 1
-                if traced == len(jobs) and after_traces is not None:
-                    t = time.perf_counter()
-                    extra = after_traces(dict(loaded))
-                    log(f"traced {len(extra)} more program(s) here in {time.perf_counter() - t:.1f} s")
-                    for key, lowered in extra.items():
-                        submit(None, key, lowered)
+        def on_compiled(fut):
+            i = pending.pop(fut)
+            key, compiled, sec = fut.result()
+            if key in loaded:
+                loaded[key].compiled = compiled
+                compiled = loaded[key]
+            out[key] = mine.setdefault(i, {})[key] = compiled
+            info["compile_s"][key] = sec
+            left[i] -= 1
+            if left[i] == 0 and i is not None:
+                done = mine.pop(i)
+                log(f"job {i + 1}/{len(jobs)} compiled after {time.perf_counter() - t0:.1f} s "
+                    f"(longest compile {max(info['compile_s'][k] for k in done):.1f} s)")
+                if on_done is not None:
+                    on_done(i, done, {k: info["compile_s"][k] for k in done})
+
+        def on_traced(fut, traced: int):
+            i, res = fut.result()
+            programs = res.pop("programs")
+            info["jobs"][i] = res
+            log(f"job {i + 1}/{len(jobs)} traced after {time.perf_counter() - t0:.1f} s "
+                f"(import {res['import_s']:.1f} s, trace+export {res['trace_s']:.1f} s, "
+                f"{len(programs)} programs)")
+            for key, (blob, in_tree, out_tree) in programs.items():
+                loaded[key] = _load(blob, in_tree, out_tree, platform)
+                submit(i, key, loaded[key].lower())
+            if traced == len(jobs) and after_traces is not None:
+                t = time.perf_counter()
+                extra = after_traces(dict(loaded))
+                log(f"traced {len(extra)} more program(s) here in {time.perf_counter() - t:.1f} s")
+                for key, lowered in extra.items():
+                    submit(None, key, lowered)
+
+        try:
+            traced = 0
+            while waiting:
+                finished, waiting = concurrent.futures.wait(
+                    waiting, return_when=concurrent.futures.FIRST_COMPLETED)
+                for fut in finished:
+                    if fut in pending:
+                        on_compiled(fut)
+                    else:
+                        traced += 1
+                        on_traced(fut, traced)
+        except BaseException:  # a failed job (or Ctrl-C): stop the other workers now
+            for f in waiting:
+                f.cancel()
+            for c in children:
+                c.kill()
+            raise
     info["wall_s"] = time.perf_counter() - t0
     return out, info
