@@ -31,7 +31,8 @@ def _random_params(ev, key):
     """Freshly initialised network weights (an observation of zeros fixes the shapes)."""
     from manimorph_jax import ppo
 
-    obs = jax.eval_shape(ev.env.reset, key).obs
+    env = ev.env.parts()[0][0] if hasattr(ev.env, "parts") else ev.env  # one group's shapes
+    obs = jax.eval_shape(env.reset, key).obs
     obs = jax.tree.map(lambda s: jnp.zeros((1,) + s.shape[1:], s.dtype), obs)
     params = jax.jit(ev.nets.init)(key, obs)
     return params, ppo.init_normalizer(obs.tokens.shape[-1])

@@ -62,3 +62,27 @@ def square(n: int, batch: int) -> dict:
 
 def broken() -> dict:
     raise ValueError("this builder always fails")
+
+
+EPISODE_LENGTH = 4
+
+
+def toy_eval_parts(part: int, metric_names: list[str], sizes: list[int]) -> dict:
+    """compile_procs builder: group `part`'s evaluation program of the toy env (TinyNets)."""
+    import jax
+    import jax.numpy as jnp
+    from test_ppo import TinyNets
+
+    from manimorph_jax import evaluate, ppo
+
+    env = toy_env(part, tuple(metric_names), sizes)
+    nets = TinyNets()
+    policy = evaluate.network_policy(nets, ppo_config())
+    key = jax.ShapeDtypeStruct((2,), jnp.uint32)
+    obs = jax.eval_shape(lambda k: jax.tree.map(lambda x: x[:1], env.reset(k).obs), key)
+    params = (jax.eval_shape(nets.init, key, obs),
+              jax.eval_shape(lambda: ppo.init_normalizer(obs.tokens.shape[-1], obs.tokens.shape[-2])),
+              jax.ShapeDtypeStruct((), jnp.float32))
+    run = jax.jit(lambda params, key: evaluate.rollout_episodes(
+        env, policy, params, jax.random.fold_in(key, part), EPISODE_LENGTH)[0])
+    return {("eval", part): (run, (params, key))}

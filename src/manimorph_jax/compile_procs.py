@@ -124,6 +124,11 @@ class Program:
         self.compiled = None
 
     @property
+    def in_tree(self):
+        """The pytree structure of its positional arguments."""
+        return self._in_tree
+
+    @property
     def out_shapes(self):
         """Its outputs as a pytree of jax.ShapeDtypeStruct."""
         import jax

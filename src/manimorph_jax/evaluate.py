@@ -145,8 +145,11 @@ class RolloutFn:
     """
 
     def __init__(self, env: Any, policy: Policy, episode_length: int,
-                 record: Callable[[Any], Any] | None = None):
+                 record: Callable[[Any], Any] | None = None, remote: Any = None):
+        """remote: a ppo.RemoteBuild whose builder returns `{("eval", i): (jitted, args)}`
+        for part i (`part_programs`): the parts are then traced in worker processes."""
         parts = list(env.parts()) if record is None and hasattr(env, "parts") else []
+        self._remote = remote if len(parts) > 1 else None
         if len(parts) > 1:
             self._parts = [jax.jit(lambda params, key, sub=sub, i=i: rollout_episodes(
                 sub, policy, params, jax.random.fold_in(key, i), episode_length)[0])
@@ -166,12 +169,34 @@ class RolloutFn:
         sig = (jax.tree.structure((params, key)),
                tuple((x.shape, x.dtype) for x in jax.tree.leaves((params, key))))
         if sig not in self._compiled:
-            from manimorph_jax import xla_env
-
-            done, _, _ = xla_env.compile_all({i: f.lower(params, key) for i, f in enumerate(self._parts)})
-            self._compiled[sig] = [done[i] for i in range(len(self._parts))]
+            self._compiled[sig] = self._compile_remote(params, key) or self._compile(params, key)
         outs = [c(params, key) for c in self._compiled[sig]]
         return jax.tree.map(lambda *xs: jnp.concatenate(xs), *outs), None
+
+    def _compile(self, params, key) -> list[Any]:
+        from manimorph_jax import xla_env
+
+        done, _, _ = xla_env.compile_all({i: f.lower(params, key) for i, f in enumerate(self._parts)})
+        return [done[i] for i in range(len(self._parts))]
+
+    def _compile_remote(self, params, key) -> list[Any] | None:
+        """The parts traced in worker processes; None (compile here) where the workers'
+        programs take other inputs than these params."""
+        if self._remote is None:
+            return None
+        from manimorph_jax import compile_procs
+
+        progs, info = compile_procs.compile_in_processes(
+            self._remote.builder, self._remote.jobs, self._remote.workers)
+        out = [progs["eval", i] for i in range(len(self._parts))]
+        want = [(tuple(x.shape), jnp.dtype(x.dtype)) for x in jax.tree.leaves((params, key))]
+        if any(p.in_tree != jax.tree.structure((params, key)) or want != [
+                (tuple(a.shape), jnp.dtype(a.dtype)) for a in p.exported.in_avals] for p in out):
+            logging.getLogger(__name__).warning(
+                "the worker-traced evaluation takes other inputs than these params; tracing "
+                "it here")
+            return None
+        return out
 
     def cache_size(self) -> int:
         """Compiled variants so far (-1 where this jax has no counter)."""
@@ -182,10 +207,32 @@ class RolloutFn:
 
 
 def make_rollout_fn(env: Any, policy: Policy, episode_length: int,
-                    record: Callable[[Any], Any] | None = None) -> RolloutFn:
+                    record: Callable[[Any], Any] | None = None, remote: Any = None) -> RolloutFn:
     """jit of `rollout_episodes` over (params, key) -> (results, trace); one compile per env,
-    policy and recorder (params of any value reuse it)."""
-    return RolloutFn(env, policy, episode_length, record)
+    policy and recorder (params of any value reuse it). remote: see RolloutFn."""
+    return RolloutFn(env, policy, episode_length, record, remote)
+
+
+def part_programs(experiment: dict, part: int, worlds_per_group: int, metric_names: list[str],
+                  sizes: list[int]) -> dict:
+    """compile_procs builder (runs in a worker): group `part`'s evaluation program of an
+    experiment config (config.to_dict), as RolloutFn runs it: {("eval", part): (jitted,
+    (params, key))} with params = (network params, normaliser, noise scale)."""
+    from manimorph_jax import config, ppo, train
+
+    cfg = config.from_dict(experiment)
+    env = train.make_env(cfg, worlds_per_group, only_group=part,
+                         metric_names=tuple(metric_names), sizes=tuple(sizes))
+    nets = train.make_networks(cfg, env)
+    policy = network_policy(nets, cfg.ppo)
+    key = jax.ShapeDtypeStruct((2,), jnp.uint32)
+    obs = jax.eval_shape(lambda k: jax.tree.map(lambda x: x[:1], env.reset(k).obs), key)
+    params = (jax.eval_shape(nets.init, key, obs),
+              jax.eval_shape(lambda: ppo.init_normalizer(obs.tokens.shape[-1], obs.tokens.shape[-2])),
+              jax.ShapeDtypeStruct((), jnp.float32))
+    run = jax.jit(lambda params, key: rollout_episodes(
+        env, policy, params, jax.random.fold_in(key, part), cfg.env.episode_length)[0])
+    return {("eval", part): (run, (params, key))}
 
 
 def network_policy(nets: Any, ppo_cfg: Any) -> Policy:
@@ -527,10 +574,27 @@ def _build_evaluator(env_cfg: Any, ppo_cfg: Any, net_cfg: Any, worlds_per_group:
     cfg = ExperimentConfig(name="_", env=env_cfg, ppo=ppo_cfg, net=net_cfg)
     env = train.make_env(cfg, worlds_per_group)
     nets = train.make_networks(cfg, env)
-    rollout = make_rollout_fn(env, network_policy(nets, cfg.ppo), cfg.env.episode_length)
+    rollout = make_rollout_fn(env, network_policy(nets, cfg.ppo), cfg.env.episode_length,
+                              remote=_remote_build(cfg, env, worlds_per_group))
     return Evaluator(env=env, nets=nets, rollout=rollout,
                      slices=group_slices(cfg.env.groups, worlds_per_group),
                      episode_length=cfg.env.episode_length)
+
+
+def _remote_build(cfg: Any, env: Any, worlds_per_group: int) -> Any:
+    """Worker processes for tracing the groups' evaluation programs (compile_procs'
+    default, as the trainer's), or None."""
+    from manimorph_jax import compile_procs, config, ppo
+
+    n_groups = len(cfg.env.groups)
+    workers = compile_procs.default_workers(n_groups)
+    if not workers or n_groups < 2 or cfg.env.kind != "mjx" or jax.process_count() != 1:
+        return None
+    data = config.to_dict(cfg)
+    jobs = [{"experiment": data, "part": i, "worlds_per_group": worlds_per_group,
+             "metric_names": list(env.multi.metric_names), "sizes": [env.f_obs, env.f_ctx]}
+            for i in range(n_groups)]
+    return ppo.RemoteBuild("manimorph_jax.evaluate:part_programs", jobs, workers)
 
 
 def evaluate_state(evaluator: Evaluator, state: Any, key: jax.Array, episodes: int,
