@@ -65,17 +65,20 @@ def broken() -> dict:
 
 
 EPISODE_LENGTH = 4
+REACHER_GROUPS = (("Sawyer", "lift", "osc", 4), ("Jaco", "door", "jnt", 4))
 
 
-def toy_eval_parts(part: int, metric_names: list[str], sizes: list[int]) -> dict:
-    """compile_procs builder: group `part`'s evaluation program of the toy env (TinyNets)."""
+def reacher_eval_parts(part: int) -> dict:
+    """compile_procs builder: group `part`'s evaluation program (evaluate.RolloutFn's) of a
+    two-group planar reacher with TinyNets."""
     import jax
     import jax.numpy as jnp
     from test_ppo import TinyNets
 
     from manimorph_jax import evaluate, ppo
+    from manimorph_jax.reacher import Reacher
 
-    env = toy_env(part, tuple(metric_names), sizes)
+    env = Reacher(groups=REACHER_GROUPS[part:part + 1], episode_length=EPISODE_LENGTH)
     nets = TinyNets()
     policy = evaluate.network_policy(nets, ppo_config())
     key = jax.ShapeDtypeStruct((2,), jnp.uint32)

@@ -499,8 +499,9 @@ def test_generalisation_success_is_relative_to_the_objects_rest_height():
 
 def test_worker_traced_evaluation_matches_in_process():
     """RolloutFn(remote=...): each group's episodes traced in a worker process (compile_procs),
-    compiled here, give the same results as the in-process per-group programs (toy MJX env of
-    two groups, TinyNets, a stochastic policy)."""
+    compiled here, give the same results as the in-process per-group programs (a two-group
+    planar reacher, TinyNets, a stochastic policy; the MJX env's worker programs are checked
+    in tests/test_ppo.py)."""
     import sys
     from pathlib import Path
 
@@ -510,22 +511,24 @@ def test_worker_traced_evaluation_matches_in_process():
     from test_ppo import TinyNets
 
     from manimorph_jax import ppo
+    from manimorph_jax.reacher import Reacher
 
-    env = remote_parts.toy_env()
+    env = Reacher(groups=remote_parts.REACHER_GROUPS, episode_length=remote_parts.EPISODE_LENGTH)
     nets = TinyNets()
     policy = evaluate.network_policy(nets, remote_parts.ppo_config())
-    jobs = [{"part": i, "metric_names": list(env.multi.metric_names),
-             "sizes": [env.f_obs, env.f_ctx]} for i in range(2)]
     local = evaluate.make_rollout_fn(env, policy, remote_parts.EPISODE_LENGTH)
     remote = evaluate.make_rollout_fn(env, policy, remote_parts.EPISODE_LENGTH, remote=ppo.RemoteBuild(
-        str(tests / "remote_parts.py") + ":toy_eval_parts", jobs, 2))
+        str(tests / "remote_parts.py") + ":reacher_eval_parts", [{"part": 0}, {"part": 1}], 2))
     key = jax.random.PRNGKey(3)
     obs = jax.tree.map(lambda x: x[:1], jax.jit(env.reset)(key).obs)
     params = (nets.init(key, obs), ppo.init_normalizer(obs.tokens.shape[-1], obs.tokens.shape[-2]),
               jnp.float32(1.0))
     a, _ = local(params, key)
     b, _ = remote(params, key)
-    assert remote._remote is not None and remote.cache_size() == 1
+    from manimorph_jax import compile_procs
+
+    (progs,) = remote._compiled.values()  # the workers' programs, not a fallback compiled here
+    assert len(progs) == 2 and all(isinstance(p, compile_procs.Program) for p in progs)
     for x, y in zip(jax.tree.leaves(a), jax.tree.leaves(b)):
         np.testing.assert_allclose(np.asarray(x), np.asarray(y), rtol=1e-5, atol=1e-6)
     assert float(jnp.abs(a.ret).sum()) > 0  # real episodes, not zeros
