@@ -13,57 +13,34 @@ CFG = dict(num_envs=2 * B_GROUP, unroll_length=3, num_minibatches=2, num_epochs=
            num_timesteps=10**6)
 
 
-SMALL_ARM_XML = """
-<mujoco model="toy3">
-  <option timestep="0.002" integrator="Euler"/>
-  <default><geom contype="0" conaffinity="0" density="500"/><joint damping="0.5" armature="0.05"/></default>
-  <worldbody>
-    <body name="robot0_base" pos="0 0 0.5">
-      <site name="robot0_right_center"/>
-      <geom type="cylinder" size="0.06 0.03"/>
-      <body name="robot0_l1"><joint name="robot0_j1" axis="0 0 1"/>
-        <geom type="capsule" fromto="0 0 0 0 0 0.15" size="0.04"/>
-        <body name="robot0_l2" pos="0 0 0.15"><joint name="robot0_j2" axis="0 1 0"/>
-          <geom type="capsule" fromto="0 0 0 0 0 0.2" size="0.035"/>
-          <body name="robot0_l3" pos="0 0 0.2"><joint name="robot0_j3" axis="0 1 0"/>
-            <geom type="capsule" fromto="0 0 0 0 0 0.15" size="0.03"/>
-            <body name="robot0_right_hand" pos="0 0 0.15">
-              <geom type="box" size="0.03 0.05 0.01"/>
-              <site name="gripper0_right_grip_site" pos="0 0 0.08"/>
-              <body name="gripper0_right_l_finger" pos="0 0.02 0.04">
-                <joint name="gripper0_right_l" type="slide" axis="0 1 0"/>
-                <geom type="box" size="0.005 0.005 0.03"/>
-              </body>
-              <body name="gripper0_right_r_finger" pos="0 -0.02 0.04">
-                <joint name="gripper0_right_r" type="slide" axis="0 1 0"/>
-                <geom type="box" size="0.005 0.005 0.03"/>
-              </body>
-            </body>
-          </body>
-        </body>
-      </body>
-    </body>
-  </worldbody>
-  <actuator>
-    <motor name="robot0_m1" joint="robot0_j1" ctrlrange="-40 40"/>
-    <motor name="robot0_m2" joint="robot0_j2" ctrlrange="-40 40"/>
-    <motor name="robot0_m3" joint="robot0_j3" ctrlrange="-20 20"/>
-    <position name="gripper0_right_r" joint="gripper0_right_r" kp="200" ctrlrange="-0.02 0.01"/>
-    <position name="gripper0_right_l" joint="gripper0_right_l" kp="200" ctrlrange="-0.01 0.02"/>
-  </actuator>
-</mujoco>
-"""
+def small_arm_xml() -> str:
+    """test_env's toy arm cut to its first 3 joints (the hand moved onto link 3)."""
+    import xml.etree.ElementTree as ET
+
+    from test_env import ARM_XML
+
+    root = ET.fromstring(ARM_XML)
+    l3 = root.find(".//body[@name='robot0_l3']")
+    hand = root.find(".//body[@name='robot0_right_hand']")
+    l3.remove(l3.find("body[@name='robot0_l4']"))
+    hand.set("pos", "0 0 0.15")
+    l3.append(hand)
+    act = root.find("actuator")
+    for m in act.findall("motor"):
+        if m.get("name") not in ("robot0_m1", "robot0_m2", "robot0_m3"):
+            act.remove(m)
+    return ET.tostring(root, encoding="unicode")
 
 
 def small_scene():
-    """test_env's toy arm cut to 3 joints (a smaller compile)."""
+    """The 3-joint toy arm (a smaller compile than test_env's 7 joints)."""
     import mujoco
     from mujoco import mjx
     from test_env import ToyScene
 
     from manimorph_jax import controllers as ctl
 
-    m = mujoco.MjModel.from_xml_string(SMALL_ARM_XML)
+    m = mujoco.MjModel.from_xml_string(small_arm_xml())
     spec = ctl.ArmSpec.from_mj_model(m, "toy3", gripper_type="RethinkGripper",
                                      init_qpos=(0.0, 0.5, 1.0))
     return ToyScene(m, mjx.put_model(m), spec)
