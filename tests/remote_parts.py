@@ -105,21 +105,10 @@ REACHER_GROUPS = (("Sawyer", "lift", "osc", 4), ("Jaco", "door", "jnt", 4))
 def reacher_eval_parts(part: int) -> dict:
     """compile_procs builder: group `part`'s evaluation program (evaluate.RolloutFn's) of a
     two-group planar reacher with TinyNets."""
-    import jax
-    import jax.numpy as jnp
     from test_ppo import TinyNets
 
-    from manimorph_jax import evaluate, ppo
+    from manimorph_jax import evaluate
     from manimorph_jax.reacher import Reacher
 
     env = Reacher(groups=REACHER_GROUPS[part:part + 1], episode_length=EPISODE_LENGTH)
-    nets = TinyNets()
-    policy = evaluate.network_policy(nets, ppo_config())
-    key = jax.ShapeDtypeStruct((2,), jnp.uint32)
-    obs = jax.eval_shape(lambda k: jax.tree.map(lambda x: x[:1], env.reset(k).obs), key)
-    params = (jax.eval_shape(nets.init, key, obs),
-              jax.eval_shape(lambda: ppo.init_normalizer(obs.tokens.shape[-1], obs.tokens.shape[-2])),
-              jax.ShapeDtypeStruct((), jnp.float32))
-    run = jax.jit(lambda params, key: evaluate.rollout_episodes(
-        env, policy, params, jax.random.fold_in(key, part), EPISODE_LENGTH)[0])
-    return {("eval", part): (run, (params, key))}
+    return evaluate.part_episode_programs(env, TinyNets(), ppo_config(), EPISODE_LENGTH, part)

@@ -151,9 +151,8 @@ class RolloutFn:
         parts = list(env.parts()) if record is None and hasattr(env, "parts") else []
         self._remote = remote if len(parts) > 1 else None
         if len(parts) > 1:
-            self._parts = [jax.jit(lambda params, key, sub=sub, i=i: rollout_episodes(
-                sub, policy, params, jax.random.fold_in(key, i), episode_length)[0])
-                for i, (sub, _, _) in enumerate(parts)]
+            self._parts = [part_episodes(sub, policy, episode_length, i)
+                           for i, (sub, _, _) in enumerate(parts)]
         else:
             self._parts = None
             self._jitted = jax.jit(lambda params, key: rollout_episodes(
@@ -186,7 +185,7 @@ class RolloutFn:
             return None
         from manimorph_jax import compile_procs
 
-        progs, info = compile_procs.compile_in_processes(
+        progs, _ = compile_procs.compile_in_processes(
             self._remote.builder, self._remote.jobs, self._remote.workers)
         out = [progs["eval", i] for i in range(len(self._parts))]
         want = [(tuple(x.shape), jnp.dtype(x.dtype)) for x in jax.tree.leaves((params, key))]
@@ -213,26 +212,38 @@ def make_rollout_fn(env: Any, policy: Policy, episode_length: int,
     return RolloutFn(env, policy, episode_length, record, remote)
 
 
+def part_episodes(sub: Any, policy: Policy, episode_length: int, part: int):
+    """Jitted (params, key) -> EpisodeResults of part `part` alone (RolloutFn's per-part
+    program; its key is fold_in(key, part))."""
+    return jax.jit(lambda params, key: rollout_episodes(
+        sub, policy, params, jax.random.fold_in(key, part), episode_length)[0])
+
+
+def part_episode_programs(sub: Any, nets: Any, ppo_cfg: Any, episode_length: int,
+                          part: int) -> dict:
+    """{("eval", part): (part_episodes of the network policy, abstract (params, key))} with
+    params = (network params, normaliser, noise scale): what a RolloutFn(remote=...)
+    builder returns for one part."""
+    from manimorph_jax import ppo
+
+    key = jax.ShapeDtypeStruct((2,), jnp.uint32)
+    obs = jax.eval_shape(lambda k: jax.tree.map(lambda x: x[:1], sub.reset(k).obs), key)
+    params = (*ppo.abstract_params(nets, obs), jax.ShapeDtypeStruct((), jnp.float32))
+    run = part_episodes(sub, network_policy(nets, ppo_cfg), episode_length, part)
+    return {("eval", part): (run, (params, key))}
+
+
 def part_programs(experiment: dict, part: int, worlds_per_group: int, metric_names: list[str],
                   sizes: list[int]) -> dict:
     """compile_procs builder (runs in a worker): group `part`'s evaluation program of an
-    experiment config (config.to_dict), as RolloutFn runs it: {("eval", part): (jitted,
-    (params, key))} with params = (network params, normaliser, noise scale)."""
-    from manimorph_jax import config, ppo, train
+    experiment config (config.to_dict), as RolloutFn runs it (part_episode_programs)."""
+    from manimorph_jax import config, train
 
     cfg = config.from_dict(experiment)
     env = train.make_env(cfg, worlds_per_group, only_group=part,
                          metric_names=tuple(metric_names), sizes=tuple(sizes))
-    nets = train.make_networks(cfg, env)
-    policy = network_policy(nets, cfg.ppo)
-    key = jax.ShapeDtypeStruct((2,), jnp.uint32)
-    obs = jax.eval_shape(lambda k: jax.tree.map(lambda x: x[:1], env.reset(k).obs), key)
-    params = (jax.eval_shape(nets.init, key, obs),
-              jax.eval_shape(lambda: ppo.init_normalizer(obs.tokens.shape[-1], obs.tokens.shape[-2])),
-              jax.ShapeDtypeStruct((), jnp.float32))
-    run = jax.jit(lambda params, key: rollout_episodes(
-        env, policy, params, jax.random.fold_in(key, part), cfg.env.episode_length)[0])
-    return {("eval", part): (run, (params, key))}
+    return part_episode_programs(env, train.make_networks(cfg, env), cfg.ppo,
+                                 cfg.env.episode_length, part)
 
 
 def network_policy(nets: Any, ppo_cfg: Any) -> Policy:
@@ -584,17 +595,14 @@ def _build_evaluator(env_cfg: Any, ppo_cfg: Any, net_cfg: Any, worlds_per_group:
 def _remote_build(cfg: Any, env: Any, worlds_per_group: int) -> Any:
     """Worker processes for tracing the groups' evaluation programs (compile_procs'
     default, as the trainer's), or None."""
-    from manimorph_jax import compile_procs, config, ppo
+    from manimorph_jax import compile_procs, train
 
     n_groups = len(cfg.env.groups)
     workers = compile_procs.default_workers(n_groups)
     if not workers or n_groups < 2 or cfg.env.kind != "mjx" or jax.process_count() != 1:
         return None
-    data = config.to_dict(cfg)
-    jobs = [{"experiment": data, "part": i, "worlds_per_group": worlds_per_group,
-             "metric_names": list(env.multi.metric_names), "sizes": [env.f_obs, env.f_ctx]}
-            for i in range(n_groups)]
-    return ppo.RemoteBuild("manimorph_jax.evaluate:part_programs", jobs, workers)
+    return train.remote_build(cfg, env, workers, "manimorph_jax.evaluate:part_programs",
+                              worlds_per_group=worlds_per_group)
 
 
 def evaluate_state(evaluator: Evaluator, state: Any, key: jax.Array, episodes: int,

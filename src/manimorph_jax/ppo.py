@@ -261,6 +261,14 @@ def _part_rollout(sub: Env, nets: "Networks", cfg: PPOConfig, offset: int, size:
     return _rollout_scan(sub, policy, state, episode, k_roll, cfg.unroll_length)
 
 
+def abstract_params(nets: "Networks", obs: layout.Obs) -> tuple[Any, Any]:
+    """(network params, observation normaliser) as jax.ShapeDtypeStruct trees, for an
+    observation batch `obs` (abstract or not): the shapes a worker traces programs for."""
+    key = jax.ShapeDtypeStruct((2,), jnp.uint32)
+    return (jax.eval_shape(nets.init, key, obs),
+            jax.eval_shape(lambda: init_normalizer(obs.tokens.shape[-1], obs.tokens.shape[-2])))
+
+
 def part_programs(sub: Env, nets: "Networks", cfg: PPOConfig, index: int, offset: int
                   ) -> dict[tuple, tuple[Callable, tuple]]:
     """Part `index`'s reset and rollout programs, for tracing in a worker process
@@ -278,8 +286,7 @@ def part_programs(sub: Env, nets: "Networks", cfg: PPOConfig, index: int, offset
     key = jax.ShapeDtypeStruct((2,), jnp.uint32)
     raw = jax.eval_shape(reset, key)
     obs = jax.eval_shape(lambda r: jax.tree.map(lambda x: x[:1], sub.part_from_raw(r).obs), raw)
-    params = jax.eval_shape(nets.init, key, obs)
-    normalizer = jax.eval_shape(lambda: init_normalizer(obs.tokens.shape[-1], obs.tokens.shape[-2]))
+    params, normalizer = abstract_params(nets, obs)
     episode = jax.eval_shape(lambda: EpisodeStats.zeros(cfg.num_envs))
 
     def run(params, normalizer, key, episode, raw):

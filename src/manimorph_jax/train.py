@@ -77,12 +77,14 @@ def part_programs(experiment: dict, part: int, metric_names: list[str], sizes: l
     return ppo.part_programs(env, nets, cfg.ppo, part, part * cfg.envs_per_group)
 
 
-def remote_build(cfg: ExperimentConfig, env, workers: int | None = None) -> ppo.RemoteBuild:
-    """The RemoteBuild of `cfg`'s training programs (one worker job per group)."""
+def remote_build(cfg: ExperimentConfig, env, workers: int | None = None,
+                 builder: str = "manimorph_jax.train:part_programs", **extra) -> ppo.RemoteBuild:
+    """A RemoteBuild of one worker job per group of `cfg` (default: its training programs):
+    the config, the group, the whole env's metric names and sizes, and `extra` arguments."""
     data = config.to_dict(cfg)
     jobs = [{"experiment": data, "part": i, "metric_names": list(env.multi.metric_names),
-             "sizes": [env.f_obs, env.f_ctx]} for i in range(len(env.multi.groups))]
-    return ppo.RemoteBuild("manimorph_jax.train:part_programs", jobs, workers)
+             "sizes": [env.f_obs, env.f_ctx], **extra} for i in range(len(env.multi.groups))]
+    return ppo.RemoteBuild(builder, jobs, workers)
 
 
 class MjxEnv:
