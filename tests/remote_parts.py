@@ -46,9 +46,9 @@ def small_scene():
     return ToyScene(m, mjx.put_model(m), spec)
 
 
-def toy_env(only_group: int | None = None, metric_names=None, sizes=None):
+def toy_env(only_group: int | None = None, metric_names=None, sizes=None, batch: int = B_GROUP):
     """Two toy groups on a 3-joint arm (OSC reaching, JNT reaching with termination),
-    B_GROUP worlds each, as
+    `batch` worlds each, as
     train.MjxEnv; `only_group`: that group alone with the whole env's metric names."""
     from test_env import N_SUB, ReachTask
 
@@ -59,9 +59,9 @@ def toy_env(only_group: int | None = None, metric_names=None, sizes=None):
     scene = small_scene()
     groups = [
         menv.Group(env_lib.Env(scene, ReachTask(scene, task_id=0),
-                               env_lib.EnvConfig(control="osc", n_substeps=N_SUB, horizon=5)), B_GROUP),
+                               env_lib.EnvConfig(control="osc", n_substeps=N_SUB, horizon=5)), batch),
         menv.Group(env_lib.Env(scene, ReachTask(scene, terminate_at=3, task_id=2),
-                               env_lib.EnvConfig(control="jnt", n_substeps=N_SUB, horizon=6)), B_GROUP),
+                               env_lib.EnvConfig(control="jnt", n_substeps=N_SUB, horizon=6)), batch),
     ]
     if only_group is not None:
         groups = groups[only_group:only_group + 1]
@@ -85,6 +85,18 @@ def toy_parts(part: int, metric_names: list[str], sizes: list[int]) -> dict:
     return ppo.part_programs(env, TinyNets(), ppo_config(), part, part * B_GROUP)
 
 
+def toy_eval_parts(experiment: dict, part: int, metric_names: list[str], sizes: list[int],
+                   per_group: int) -> dict:
+    """compile_procs builder in train.compile_remote_evaluate's job format (the experiment is
+    not used): ppo.part_eval_programs of toy group `part` with `per_group` worlds."""
+    from test_ppo import TinyNets
+
+    from manimorph_jax import ppo
+
+    env = toy_env(part, tuple(metric_names), sizes, batch=per_group)
+    return ppo.part_eval_programs(env, TinyNets(), ppo_config(), part, 2, EVAL_LENGTH)
+
+
 def square(n: int, batch: int) -> dict:
     """compile_procs builder: x -> x * x + n over [batch] (n is baked into the program)."""
     import jax
@@ -99,6 +111,7 @@ def broken() -> dict:
 
 
 EPISODE_LENGTH = 4
+EVAL_LENGTH = 7  # the toy JNT group terminates at step 3 and its horizon is 6: both end inside
 REACHER_GROUPS = (("Sawyer", "lift", "osc", 4), ("Jaco", "door", "jnt", 4))
 
 

@@ -875,55 +875,84 @@ def make_train_fns(
     )
 
 
+def eval_episodes(env: Env, nets: Networks, cfg: PPOConfig, episode_length: int, params,
+                  normalizer, state) -> tuple[jax.Array, jax.Array, jax.Array, jax.Array]:
+    """One deterministic episode per world of `env` from `state` (a fresh reset): the mean
+    action for `episode_length` steps. Returns per-world (return, success, length, task id):
+    reward counts until the first termination or truncation, and success means the env's
+    "success" metric was set at some step of the episode."""
+    act = lambda obs: distributions.mode(
+        nets.policy_apply(
+            params,
+            normalize_obs(obs, normalizer, cfg.obs_clip) if cfg.normalize_observations else obs,
+        )[0]
+    )
+
+    def step(carry, _):
+        state, alive, ret, success, length = carry
+        state = env.step(state, act(state.obs))
+        ret = ret + alive * state.reward
+        length = length + alive
+        s = success_of(state.metrics, ret)
+        success = jnp.maximum(success, alive * s)
+        end = jnp.maximum(state.done.astype(jnp.float32), state.truncation.astype(jnp.float32))
+        return (state, alive * (1.0 - end), ret, success, length), None
+
+    z = jnp.zeros(env.num_envs, jnp.float32)
+    (_, _, ret, success, length), _ = jax.lax.scan(
+        step, (state, z + 1.0, z, z, z), None, length=episode_length
+    )
+    return ret, success, length, state.obs.task_id
+
+
+def eval_summary(ret: jax.Array, success: jax.Array, length: jax.Array,
+                 task: jax.Array) -> dict[str, jax.Array]:
+    """The eval/* metrics of per-world episode results (eval_episodes): means over all worlds
+    and per task."""
+    out = {
+        "eval/return": ret.mean(),
+        "eval/success": success.mean(),
+        "eval/episode_length": length.mean(),
+        "eval/episodes": jnp.asarray(ret.shape[0], jnp.float32),
+    }
+    for i, name in enumerate(layout.TASKS):
+        m = (task == i).astype(jnp.float32)
+        out[f"eval/episodes/{name}"] = m.sum()
+        out[f"eval/success/{name}"] = (success * m).sum() / jnp.maximum(m.sum(), 1.0)
+        out[f"eval/return/{name}"] = (ret * m).sum() / jnp.maximum(m.sum(), 1.0)
+    return out
+
+
 def make_eval_fn(
     env: Env, nets: Networks, cfg: PPOConfig, *, episode_length: int
 ) -> Callable[[Any, Any, jax.Array], dict[str, jax.Array]]:
-    """Jitted (params, normalizer, key) -> eval metrics of one deterministic episode per world.
-
-    Every world of `env` starts from a fresh reset and follows the mean action for
-    `episode_length` steps; reward counts until the first termination or truncation, and
-    success means the env's "success" metric was set at some step of the episode.
-    """
+    """Jitted (params, normalizer, key) -> eval metrics (eval_summary) of one deterministic
+    episode per world of `env`, every world from a fresh reset (eval_episodes)."""
 
     def evaluate(params, normalizer, key):
-        state = env.reset(key)
-        act = lambda obs: distributions.mode(
-            nets.policy_apply(
-                params,
-                normalize_obs(obs, normalizer, cfg.obs_clip) if cfg.normalize_observations else obs,
-            )[0]
-        )
-
-        def step(carry, _):
-            state, alive, ret, success, length = carry
-            state = env.step(state, act(state.obs))
-            ret = ret + alive * state.reward
-            length = length + alive
-            s = success_of(state.metrics, ret)
-            success = jnp.maximum(success, alive * s)
-            end = jnp.maximum(state.done.astype(jnp.float32), state.truncation.astype(jnp.float32))
-            return (state, alive * (1.0 - end), ret, success, length), None
-
-        z = jnp.zeros(env.num_envs, jnp.float32)
-        (_, _, ret, success, length), _ = jax.lax.scan(
-            step, (state, z + 1.0, z, z, z), None, length=episode_length
-        )
-        task = state.obs.task_id
-        out = {
-            "eval/return": ret.mean(),
-            "eval/success": success.mean(),
-            "eval/episode_length": length.mean(),
-            "eval/episodes": jnp.asarray(env.num_envs, jnp.float32),
-        }
-        for i, name in enumerate(layout.TASKS):
-            m = (task == i).astype(jnp.float32)
-            out[f"eval/episodes/{name}"] = m.sum()
-            out[f"eval/success/{name}"] = (success * m).sum() / jnp.maximum(m.sum(), 1.0)
-            out[f"eval/return/{name}"] = (ret * m).sum() / jnp.maximum(m.sum(), 1.0)
-        return out
-
+        return eval_summary(*eval_episodes(env, nets, cfg, episode_length, params, normalizer,
+                                           env.reset(key)))
 
     return jax.jit(evaluate)
+
+
+def part_eval_programs(sub: Env, nets: Networks, cfg: PPOConfig, index: int, n_parts: int,
+                       episode_length: int) -> dict[tuple, tuple[Callable, tuple]]:
+    """Part `index`'s evaluation, for tracing in a worker process: {("eval", index): (jitted,
+    abstract (params, normalizer, key))}, the jitted function returning eval_episodes' per-world
+    results of the part. Its reset key is the part's key of jax.random.split(key, n_parts), as
+    the whole env's reset splits it, so the parts' results concatenated (in part order) are
+    make_eval_fn's episodes. `sub` as for part_programs."""
+    key = jax.ShapeDtypeStruct((2,), jnp.uint32)
+    raw = jax.eval_shape(lambda k: sub.reset_group(0, k), key)
+    obs = jax.eval_shape(lambda r: jax.tree.map(lambda x: x[:1], sub.part_from_raw(r).obs), raw)
+    params, normalizer = abstract_params(nets, obs)
+
+    def run(params, normalizer, key):
+        state = sub.part_from_raw(sub.reset_group(0, jax.random.split(key, n_parts)[index]))
+        return eval_episodes(sub, nets, cfg, episode_length, params, normalizer, state)
+
+    return {("eval", index): (jax.jit(run), (params, normalizer, key))}
 
 
 __all__ = [
@@ -934,11 +963,14 @@ __all__ = [
     "Transition",
     "compute_gae",
     "init_normalizer",
+    "eval_episodes",
+    "eval_summary",
     "make_eval_fn",
     "make_mesh",
     "make_optimizer",
     "make_train_fns",
     "normalize_obs",
+    "part_eval_programs",
     "ppo_loss",
     "rollout",
     "sgd_epoch",

@@ -77,6 +77,18 @@ def part_programs(experiment: dict, part: int, metric_names: list[str], sizes: l
     return ppo.part_programs(env, nets, cfg.ppo, part, part * cfg.envs_per_group)
 
 
+def part_eval_programs(experiment: dict, part: int, metric_names: list[str], sizes: list[int],
+                       per_group: int) -> dict:
+    """compile_procs builder (runs in a worker): ppo.part_eval_programs of one group of an
+    experiment config, with `per_group` evaluation worlds (the trainer's end-of-run eval)."""
+    cfg = config.from_dict(experiment)
+    env = make_env(cfg, per_group, only_group=part, metric_names=tuple(metric_names),
+                   sizes=tuple(sizes))
+    nets = make_networks(cfg, env)
+    return ppo.part_eval_programs(env, nets, cfg.ppo, part, len(cfg.env.groups),
+                                  cfg.env.episode_length)
+
+
 def remote_build(cfg: ExperimentConfig, env, workers: int | None = None,
                  builder: str = "manimorph_jax.train:part_programs", **extra) -> ppo.RemoteBuild:
     """A RemoteBuild of one worker job per group of `cfg` (default: its training programs):
@@ -236,18 +248,51 @@ def _eval_inputs(trainer: Trainer, cfg: ExperimentConfig, state: ppo.TrainState)
     return key, specs
 
 
-def precompile_evaluate(trainer: Trainer, cfg: ExperimentConfig, state: ppo.TrainState) -> None:
+def precompile_evaluate(trainer: Trainer, cfg: ExperimentConfig, state: ppo.TrainState,
+                        workers: int = 0) -> None:
     """Starts compiling the evaluation in a background thread (once per trainer and layout).
 
     The evaluation is its own program (another batch, a whole-episode scan); compiled at the end
     of training it takes minutes on a GPU, which a run under --run.time-limit-s may not have.
     Compiled while the first iterations train, that time is hidden; `evaluate` then uses it.
+    With `workers` (trace_workers), each group's episodes are traced in a worker process
+    (compile_remote_evaluate) instead of the whole evaluation here.
     """
     if trainer.evaluate is None:
         return
     key, specs = _eval_inputs(trainer, cfg, state)
     if key not in _EVAL_COMPILED:
-        _EVAL_COMPILED[key] = _in_background(lambda: trainer.evaluate.lower(*specs).compile())
+        if workers:
+            _EVAL_COMPILED[key] = _in_background(
+                lambda: compile_remote_evaluate(trainer, cfg, specs, workers))
+        else:
+            _EVAL_COMPILED[key] = _in_background(lambda: trainer.evaluate.lower(*specs).compile())
+
+
+def compile_remote_evaluate(trainer: Trainer, cfg: ExperimentConfig, specs, workers: int,
+                            builder: str = "manimorph_jax.train:part_eval_programs"):
+    """(params, normalizer, key) -> eval metrics equal to trainer.evaluate's, its groups'
+    episodes traced in `workers` processes (`builder`, default part_eval_programs) and compiled
+    here; the summary over their concatenated worlds is ppo.eval_summary, as in-process."""
+    from manimorph_jax import compile_procs
+
+    n_groups = len(cfg.env.groups)
+    per_group = -(-cfg.run.eval_episodes // n_groups)
+    build = remote_build(cfg, trainer.env, workers, builder, per_group=per_group)
+    progs, _ = compile_procs.compile_in_processes(build.builder, build.jobs, build.workers)
+    parts = [progs["eval", i] for i in range(n_groups)]
+    want = [(tuple(x.shape), jnp.dtype(x.dtype)) for x in jax.tree.leaves(specs)]
+    for p in parts:
+        got = [(tuple(a.shape), jnp.dtype(a.dtype)) for a in p.exported.in_avals]
+        if p.in_tree != jax.tree.structure(tuple(specs)) or got != want:
+            raise ValueError("the worker-traced evaluation takes other inputs than the train state")
+    summary = jax.jit(ppo.eval_summary)
+
+    def run(params, normalizer, key):
+        outs = [p(params, normalizer, key) for p in parts]
+        return summary(*(jnp.concatenate(xs) for xs in zip(*outs)))
+
+    return run
 
 
 def evaluate(trainer: Trainer, cfg: ExperimentConfig, state: ppo.TrainState) -> dict[str, float]:
@@ -357,7 +402,7 @@ def train(
     if (stop == total or cfg.run.time_limit_s is not None or cfg.run.eval_every) and jax.process_count() == 1:
         # After the training programs: the evaluation's tracing then reuses their traced env
         # steps, and its compile overlaps the first iterations.
-        precompile_evaluate(trainer, cfg, state)
+        precompile_evaluate(trainer, cfg, state, workers)
     try:
         it = start
         while it < stop:
