@@ -65,8 +65,10 @@ venv: $(VENV)/.stamp
 venv-robosuite: $(RS_VENV)/.stamp
 
 # Two pytest workers (the suite is bound by single-threaded XLA compiles); whole files per
-# worker so that module fixtures still compile once. PYTEST_ARGS="-k ..." narrows it.
-PYTEST_ARGS ?= -n 2 --dist loadfile --durations=15
+# worker so that module fixtures still compile once, packed by tests/conftest.py into one
+# xdist group per worker of about equal expected time (--dist loadgroup; with --dist loadfile
+# xdist hands files out by test count). PYTEST_ARGS="-k ..." narrows it.
+PYTEST_ARGS ?= -n 2 --dist loadgroup --durations=15
 # pytest's exit code 5 (no tests collected) must fail, not pass silently.
 test: $(VENV)/.stamp $(RS_VENV)/.stamp gl-libs
 	@start=$$(date +%s); \

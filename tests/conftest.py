@@ -1,6 +1,10 @@
-"""Shared pytest setup: CPU only, x64 off, a persistent compilation cache when the Makefile sets one."""
+"""Shared pytest setup: CPU only, x64 off, a persistent compilation cache when the Makefile sets
+one, unoptimised XLA codegen except for tests marked `optimized`, and (under `--dist
+loadgroup`, as `make test` runs) one balanced group of whole test files per xdist worker."""
 
 import os
+
+import pytest
 
 # Before jax starts its CPU backend: without the fusion flag (jaxlib 0.10), MJX steps of deep
 # kinematic chains take seconds on CPU (manimorph_jax/xla_env.py).
@@ -15,3 +19,71 @@ jax.config.update("jax_platforms", "cpu")
 if os.environ.get("JAX_COMPILATION_CACHE_DIR"):
     jax.config.update("jax_compilation_cache_dir", os.environ["JAX_COMPILATION_CACHE_DIR"])
     jax.config.update("jax_persistent_cache_min_compile_time_secs", 1.0)
+
+# The suite's programs run a few steps each, so XLA compiles are most of its time: tests compile
+# with jax_disable_most_optimizations (XLA:CPU's LLVM backend at -O0 without its expensive
+# passes; about a third less CPU over the suite), and so do the processes they start (the env
+# var). Tests marked `optimized` (long-running programs: the training loops) get XLA's defaults.
+_NO_OPT = "JAX_DISABLE_MOST_OPTIMIZATIONS"
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_protocol(item, nextitem):
+    """Setup (module fixtures compile in their first test's), call and teardown of each test
+    under its optimisation setting."""
+    fast = item.get_closest_marker("optimized") is None
+    before = os.environ.get(_NO_OPT)
+    os.environ[_NO_OPT] = "1" if fast else "0"
+    jax.config.update("jax_disable_most_optimizations", fast)
+    try:
+        yield
+    finally:
+        if before is None:
+            os.environ.pop(_NO_OPT, None)
+        else:
+            os.environ[_NO_OPT] = before
+
+
+# Seconds per test file in `make test` (2-core CPU, cold XLA cache, 2 workers). The suite is
+# bound by XLA compiles of a few heavy tests, and xdist's own order (files by test count,
+# handed out before the running ones end) split them 500 / 600 s; these weights split it
+# evenly. A file not listed weighs 2 s per test. Only the split depends on them.
+FILE_SECONDS = {
+    "test_env.py": 185,
+    "test_ppo.py": 174,
+    "test_evaluate.py": 168,
+    "test_export.py": 99,
+    "test_train.py": 150,
+    "test_networks.py": 82,
+    "test_distributed.py": 80,
+    "test_tasks.py": 66,
+    "test_scenes.py": 62,
+    "test_controllers.py": 40,
+    "test_robosuite_adapter.py": 35,
+    "test_compile_procs.py": 4,
+    "test_graph.py": 3,
+    "test_render.py": 2,
+}
+
+
+def pytest_collection_modifyitems(config, items):
+    """Under `--dist loadgroup`: whole files (module fixtures compile once) packed into one
+    xdist group per worker, heaviest first onto the least loaded (deterministic, so that every
+    worker computes the same groups)."""
+    workerinput = getattr(config, "workerinput", None)
+    # xdist workers run with dist "no"; `loadgroup` tells what the controller was given.
+    if workerinput is None or not getattr(config.option, "loadgroup", False):
+        return
+    n = max(1, int(workerinput.get("workercount", 1)))
+    counts: dict[str, int] = {}
+    for item in items:
+        path = item.nodeid.split("::", 1)[0]
+        counts[path] = counts.get(path, 0) + 1
+    weight = {p: FILE_SECONDS.get(os.path.basename(p), 2.0 * c) for p, c in counts.items()}
+    load, group = [0.0] * n, {}
+    for path in sorted(weight, key=lambda p: (-weight[p], p)):
+        i = min(range(n), key=lambda k: (load[k], k))
+        group[path] = f"worker{i}"
+        load[i] += weight[path]
+    for item in items:
+        item.add_marker(pytest.mark.xdist_group(group[item.nodeid.split("::", 1)[0]]))

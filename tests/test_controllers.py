@@ -204,8 +204,9 @@ def test_exported_scene_torques_match_robosuite(x64, robot, control):
 # ----------------------------------------------------------------- MJX arm_state
 def test_mjx_arm_state_matches_robosuite(x64):
     """MJX's kinematics/inertia/bias on the exported IIWA scene (its OSC origin turns with
-    joint 1) give robosuite's torques. Eager (no jit: a jit of these stages costs minutes of
-    CPU compile), on a few states."""
+    joint 1) give robosuite's torques, on a few states. One jitted program of these stages
+    (about 12 s to trace and compile on the 2-core CPU; eagerly, op by op, the first state
+    alone took 31 s)."""
     robot, n = "IIWA", 3
     z = _ref(robot)
     scene = load_scene(robot, "lift")
@@ -217,11 +218,12 @@ def test_mjx_arm_state_matches_robosuite(x64):
     gq = np.array([scene.mj_model.jnt_qposadr[jid(nm)] for nm in z["grip_joint_names"]])
     gv = np.array([scene.mj_model.jnt_dofadr[jid(nm)] for nm in z["grip_joint_names"]])
     k = lambda s: np.asarray(z[f"osc_{s}"])[:n]
+    stages = jax.jit(lambda d: ctl.arm_state(m, ctl.smooth_stages(m, d), spec))
     states = []
     for i in range(n):
         d = d0.replace(qpos=d0.qpos.at[spec.arm_qpos].set(k("arm_qpos")[i]).at[gq].set(k("grip_qpos")[i]),
                        qvel=d0.qvel.at[spec.arm_dof].set(k("arm_qvel")[i]).at[gv].set(k("grip_qvel")[i]))
-        states.append(ctl.arm_state(m, ctl.smooth_stages(m, d), spec))
+        states.append(stages(d))
     s = jax.tree_util.tree_map(lambda *x: jnp.stack(x), *states)
     for name in ("mass", "jac", "bias", "eef_pos", "base_vel"):
         ref = k(name)

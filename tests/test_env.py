@@ -345,6 +345,9 @@ def _trajectory_error(robot: str, control: str) -> tuple[float, float]:
     The recorded robosuite start state and its 1 s of actions (20 env steps) run through the
     controller and physics of one jitted scan (no task, no auto-reset: one compile); the grip
     site is read by C MuJoCo FK from the qpos after every step, as the reference was recorded.
+    The start state is qpos/qvel alone: every substep recomputes the stages from them (and the
+    warm start stays zero), so an mjx.forward first would change no step's result (checked
+    bitwise on both robots) and cost a second full-scene compile (20-30 s on the 2-core CPU).
     """
     from manimorph_jax.scenes import load_scene
     from manimorph_jax.tasks import make_task
@@ -358,7 +361,7 @@ def _trajectory_error(robot: str, control: str) -> tuple[float, float]:
     va = np.array([m.jnt_dofadr[j] for j in jid])
     d = mjx.make_data(e.mjx_model)
     qpos = jnp.asarray(e._init_qpos, d.qpos.dtype).at[qa].set(z[f"traj_{control}_qpos0"])
-    d = jax.jit(mjx.forward)(e.mjx_model, d.replace(qpos=qpos, qvel=d.qvel.at[va].set(z[f"traj_{control}_qvel0"])))
+    d = d.replace(qpos=qpos, qvel=d.qvel.at[va].set(z[f"traj_{control}_qvel0"]))
     cs = ctl.init_controller_state(e.arm, jnp.asarray(z[f"traj_{control}_q0"], jnp.float32))
     actions = jnp.stack([e.native_to_padded(jnp.asarray(a, jnp.float32)) for a in z[f"traj_{control}_actions"]])
 
