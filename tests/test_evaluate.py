@@ -122,7 +122,10 @@ def test_zero_policy_return_is_hand_computed_on_reacher():
     # Zero action: the arm never moves, so every step's reward is 1 - tanh(2 d0).
     state0 = jax.jit(env.reset)(jax.random.split(key)[0])
     d0 = np.asarray(state0.metrics["env/distance"])
-    np.testing.assert_allclose(res.ret, REACHER_STEPS * (1 - np.tanh(reacher.REACH_SCALE * d0)), rtol=1e-5)
+    # atol: float32's 1 - tanh near 1 keeps only a few digits (world 5 returns 0.034, 12 steps of
+    # 0.0028); a missed or extra step moves a return by >= 0.0028.
+    np.testing.assert_allclose(res.ret, REACHER_STEPS * (1 - np.tanh(reacher.REACH_SCALE * d0)),
+                               rtol=1e-5, atol=1e-5)
     np.testing.assert_array_equal(res.success, (d0 < reacher.SUCCESS_DIST).astype(np.float32))
     np.testing.assert_array_equal(res.length, np.full(REACHER_WORLDS, REACHER_STEPS))
 

@@ -389,8 +389,10 @@ def test_worker_traced_parts_match_in_process():
     assert remote.compile(remote=ppo.RemoteBuild(
         str(ROOT / "tests" / "remote_parts.py") + ":toy_parts", jobs, 2)) > 0
     a, b = local.init(jax.random.PRNGKey(1)), remote.init(jax.random.PRNGKey(1))
+    # The workers' resets: two separately compiled programs of one computation agree to float32
+    # rounding (bit for bit with XLA's default optimisations, not with the suite's -O0 codegen).
     for x, y in zip(jax.tree.leaves(a.env_state), jax.tree.leaves(b.env_state)):
-        np.testing.assert_array_equal(np.asarray(x), np.asarray(y))  # the workers' resets
+        np.testing.assert_allclose(np.asarray(x), np.asarray(y), rtol=2e-5, atol=1e-6)
     for _ in range(2):
         a, ma = local.iteration(a)
         b, mb = remote.iteration(b)

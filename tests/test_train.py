@@ -21,6 +21,10 @@ import pytest
 from manimorph_jax import checkpoint, config, layout, ppo, train
 from manimorph_jax.config import ConfigError
 
+# The smoke run trains 30 iterations (and the resume tests more): with the suite's unoptimised
+# codegen (tests/conftest.py) it would run 3x slower than it compiles faster.
+pytestmark = pytest.mark.optimized
+
 
 def _one_line(msg: str) -> bool:
     return "\n" not in str(msg).strip()
