@@ -138,11 +138,13 @@ def mjx_programs(scene, batch: int, steps: int, seed: int, iterations: int | Non
         return jax.lax.scan(body, dx, None, length=steps)[0]
 
     def init(key):
+        # No mjx.forward here: that would be a second full-scene compile per batch size. The
+        # first step computes the derived quantities (its hold torque is zero for one step);
+        # time_mjx times the scan after a warm-up scan from this state.
         qpos0 = jnp.asarray(sp.init_qpos)
         noise = 1e-3 * jax.random.normal(key, (batch, len(sp.arm_qpos_adr)))
         qpos = jnp.tile(qpos0, (batch, 1)).at[:, sp.arm_qpos_adr].add(noise)
-        one = jax.jit(lambda q: mjx.forward(mx, mjx.make_data(mx).replace(qpos=q)))
-        return jax.vmap(one)(qpos)
+        return jax.vmap(lambda q: mjx.make_data(mx).replace(qpos=q))(qpos)
 
     key = jax.random.PRNGKey(seed)
     # vmap of a jitted one-world function: traced once unbatched, then batched as a jaxpr

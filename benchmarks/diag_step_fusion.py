@@ -1,0 +1,139 @@
+"""Is a batched mjx.step slower as one fused program than as its stages? Fused vs staged steps.
+
+    python benchmarks/diag_step_fusion.py --scene Jaco_Door --batches 1024 4096 16384 \
+        [--variants fused staged solve_split] [--repeats 3] [--profile DIR] [--out FILE]
+
+Session 7 (H200) measured Jaco_Door at 16384 worlds: the stages of mjx.step jitted and vmapped
+one at a time (benchmarks/diag_mjx_stages.py) took about 170 ms together, the whole vmapped
+mjx.step 7045 ms; and bench_physics's Door scenes ran 10-30x slower at 1024 and 16384 worlds than
+at 4096. This script times one vmapped step per variant and batch, from the same state:
+  fused        mjx.step as MJX has it (one program, XLA fuses across stages);
+  staged       the same calls in the same order (controllers.physics_substep's stages) with
+               jax.lax.optimization_barrier between position, velocity, actuation+acceleration,
+               solver and integration, so no fusion crosses a stage;
+  solve_split  a barrier only before and after the constraint solver.
+Each row: compile seconds, XLA's temp buffer size (memory_analysis), median ms per step and
+physics steps/s, and the largest difference in qpos/qvel from the fused step after
+`--check-steps` steps (the variants compute the same arithmetic; XLA may round differently).
+`--profile DIR` writes a jax.profiler trace of each variant at the largest batch.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import pathlib
+import sys
+import time
+
+T0 = time.perf_counter()
+
+
+def stamp(*msg) -> None:
+    print(f"[{time.perf_counter() - T0:6.1f} s]", *msg, flush=True)
+
+
+def step_variant(name: str):
+    """(m, d) -> d: one physics step of the named variant (MJX's Euler integrator)."""
+    import jax
+    from mujoco import mjx
+
+    bar = jax.lax.optimization_barrier
+
+    def staged(m, d, every: bool):
+        cut = bar if every else (lambda x: x)
+        d = cut(mjx.sensor_pos(m, mjx.fwd_position(m, d)))
+        d = cut(mjx.sensor_vel(m, mjx.fwd_velocity(m, d)))
+        d = mjx.fwd_acceleration(m, mjx.fwd_actuation(m, d))
+        d = bar(d)
+        if d._impl.efc_J.size == 0:
+            d = d.replace(qacc=d.qacc_smooth)
+        else:
+            d = bar(mjx.solve(m, d))
+        return mjx.euler(m, mjx.sensor_acc(m, d))
+
+    variants = {
+        "fused": mjx.step,
+        "staged": lambda m, d: staged(m, d, True),
+        "solve_split": lambda m, d: staged(m, d, False),
+    }
+    if name not in variants:
+        raise SystemExit(f"unknown variant {name!r}; valid: {', '.join(variants)}")
+    return variants[name]
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--scene", default="Jaco_Door", help="ROBOT_TASK, e.g. Jaco_Door")
+    p.add_argument("--batches", type=int, nargs="+", default=[1024, 4096, 16384])
+    p.add_argument("--variants", nargs="+", default=["fused", "staged", "solve_split"])
+    p.add_argument("--repeats", type=int, default=3)
+    p.add_argument("--check-steps", type=int, default=5)
+    p.add_argument("--iterations", type=int, default=None, help="solver cap (default: the envs')")
+    p.add_argument("--ls-iterations", type=int, default=None)
+    p.add_argument("--profile", default=None, help="directory for jax.profiler traces")
+    p.add_argument("--out", default=None, help="JSON results file")
+    args = p.parse_args(argv)
+    for v in args.variants:
+        step_variant(v)  # unknown names fail before any work
+
+    from manimorph_jax import xla_env
+
+    xla_env.configure()
+    import jax
+    import jax.numpy as jnp
+    import numpy as np
+    from mujoco import mjx
+
+    from manimorph_jax import scenes
+    from manimorph_jax.env import SOLVER_CAPS, with_solver_caps
+
+    robot, _, task = args.scene.partition("_")
+    sc = scenes.load_scene(robot, task.lower())
+    caps = (args.iterations or SOLVER_CAPS[0], args.ls_iterations or SOLVER_CAPS[1])
+    mx = with_solver_caps(sc.mjx_model, *caps)
+    stamp(jax.devices(), f"{args.scene}: nv {sc.mj_model.nv}, ngeom {sc.mj_model.ngeom}, caps {caps}")
+    d0 = mjx.make_data(mx).replace(qpos=jnp.asarray(sc.spec.init_qpos))
+    rows = []
+    for b in args.batches:
+        qv = 0.05 * jax.random.normal(jax.random.PRNGKey(0), (b, sc.mj_model.nv))
+        db = jax.jit(jax.vmap(lambda v: mjx.forward(mx, d0.replace(qvel=v))))(qv)
+        ref = None
+        for name in args.variants:
+            fn = step_variant(name)
+            t = time.perf_counter()
+            c = jax.jit(jax.vmap(lambda d, fn=fn: fn(mx, d))).lower(db).compile()
+            compile_s = time.perf_counter() - t
+            mem = c.memory_analysis()
+            temp = getattr(mem, "temp_size_in_bytes", float("nan")) if mem is not None else float("nan")
+            x = db
+            for _ in range(args.check_steps):
+                x = c(x)
+            x = jax.block_until_ready(x)
+            ts = []
+            for _ in range(args.repeats):
+                t = time.perf_counter()
+                jax.block_until_ready(c(db))
+                ts.append(time.perf_counter() - t)
+            ms = 1e3 * float(np.median(ts))
+            state = np.concatenate([np.asarray(x.qpos), np.asarray(x.qvel)], -1)
+            ref = state if ref is None else ref
+            diff = float(np.abs(state - ref).max())
+            row = {"scene": args.scene, "batch": b, "variant": name, "compile_s": compile_s,
+                   "temp_bytes": temp, "ms_per_step": ms, "steps_per_s": b / ms * 1e3,
+                   "max_abs_diff_vs_first": diff, "finite": bool(np.isfinite(state).all())}
+            rows.append(row)
+            stamp(f"B={b:<6d} {name:<12s} compile {compile_s:6.1f} s  temp {temp / 2**20:9.1f} MiB  "
+                  f"{ms:9.3f} ms/step  {row['steps_per_s']:>12,.0f} steps/s  "
+                  f"diff vs {args.variants[0]} {diff:.2e}")
+            if args.profile and b == max(args.batches):
+                path = pathlib.Path(args.profile) / f"{args.scene}_{b}_{name}"
+                with jax.profiler.trace(str(path)):
+                    jax.block_until_ready(c(db))
+            if args.out:
+                pathlib.Path(args.out).write_text(json.dumps(rows, indent=1) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
