@@ -29,6 +29,7 @@ from manimorph_jax import xla_env
 import jax.numpy as jnp
 from mujoco import mjx
 
+from manimorph_jax import controllers as ctl
 from manimorph_jax import env as env_lib
 from manimorph_jax import multi_env as menv
 from manimorph_jax.layout import A_SLOT, N_MAX
@@ -40,6 +41,11 @@ def _block(x):
     return jax.tree_util.tree_map(lambda a: a.block_until_ready() if hasattr(a, "block_until_ready") else a, x)
 
 
+def physics_step_fn(barriers: bool):
+    """mjx.step, or the same stages behind optimization barriers (the env's `stage_barriers`)."""
+    return (lambda m, d: ctl.staged_step(m, d)) if barriers else mjx.step
+
+
 def env_programs(me: menv.MultiEnv, steps: int, substeps: int, key) -> tuple[dict, dict]:
     """Lowered programs (abstract shapes only) and their inputs:
       reset(key) -> state;
@@ -48,6 +54,7 @@ def env_programs(me: menv.MultiEnv, steps: int, substeps: int, key) -> tuple[dic
         step with a random ctrl, no controller/obs/reward/reset: the bound for the env.
     """
     models = [g.env.mjx_model for g in me.groups]
+    step = physics_step_fn(me.groups[0].env.cfg.stage_barriers)
 
     def env_rollout(state, key):
         def body(s, k):
@@ -65,7 +72,7 @@ def env_programs(me: menv.MultiEnv, steps: int, substeps: int, key) -> tuple[dic
 
             def one(d, c, m=m):
                 d = d.replace(ctrl=c)
-                return jax.lax.fori_loop(0, substeps, lambda i, d: mjx.step(m, d), d)
+                return jax.lax.fori_loop(0, substeps, lambda i, d: step(m, d), d)
 
             out.append(jax.vmap(one)(d, ctrl))
         return tuple(out)
@@ -85,16 +92,18 @@ def env_programs(me: menv.MultiEnv, steps: int, substeps: int, key) -> tuple[dic
 
 
 def group_programs(group: str, batch: int, steps: int, substeps: int, iterations, ls_iterations,
-                   seed: int) -> dict:
+                   seed: int, stage_barriers: bool = False) -> dict:
     """compile_procs builder: one group's programs ((name, group) keys, abstract arguments):
       reset(key) -> raw group state;
       env(raw, key) -> (raw, mean rewards): `steps` env steps, random actions drawn inside;
       physics(data, key) -> data: the scene alone, `substeps` x mjx.step per control step."""
     cfg = env_lib.EnvConfig(control=group.split(":")[0], n_substeps=substeps,
-                            solver_iterations=iterations, ls_iterations=ls_iterations)
+                            solver_iterations=iterations, ls_iterations=ls_iterations,
+                            stage_barriers=stage_barriers)
     me = menv.make_multi_env(group, batch, cfg)
     (g,) = me.groups
     m = g.env.mjx_model
+    step = physics_step_fn(stage_barriers)
 
     def env_rollout(state, key):
         def body(s, k):
@@ -110,7 +119,7 @@ def group_programs(group: str, batch: int, steps: int, substeps: int, iterations
             ctrl = jax.random.uniform(k, d.ctrl.shape, minval=lo, maxval=hi)
 
             def one(d, c):
-                return jax.lax.fori_loop(0, substeps, lambda i, d: mjx.step(m, d), d.replace(ctrl=c))
+                return jax.lax.fori_loop(0, substeps, lambda i, d: step(m, d), d.replace(ctrl=c))
             return jax.vmap(one)(d, ctrl), None
         return jax.lax.scan(body, d, jax.random.split(key, steps))[0]
 
@@ -130,7 +139,8 @@ def run_in_workers(args, groups: str) -> dict:
     names = [f"{s.control}:{s.robot}_{s.task}" for s in specs]
     jobs = [{"group": n, "batch": s.batch, "steps": args.steps, "substeps": args.substeps,
              "iterations": args.iterations, "ls_iterations": args.ls_iterations,
-             "seed": args.seed} for n, s in zip(names, specs)]
+             "seed": args.seed, "stage_barriers": args.stage_barriers}
+            for n, s in zip(names, specs)]
     print(f"tracing {len(jobs)} groups in {args.workers} processes, compiling here", flush=True)
     progs, info = compile_procs.compile_in_processes(
         str(pathlib.Path(__file__).resolve()) + ":group_programs", jobs, args.workers,
@@ -181,6 +191,9 @@ def main(argv=None) -> int:
     p.add_argument("--ls-iterations", type=env_lib.parse_cap, default=env_lib.SOLVER_CAPS[1],
                    help="MJX line-search iteration cap (default: the envs'; 'scene': 50)")
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--stage-barriers", action="store_true",
+                   help="optimization barriers between the physics stages, in the env's substep "
+                        "and in the physics baseline (EnvConfig.stage_barriers)")
     p.add_argument("--out", default=str(RESULTS / "bench_env"), help="output path without suffix")
     p.add_argument("--workers", type=int, default=None,
                    help="trace each group in its own process, this many at once, and run the "
@@ -200,7 +213,8 @@ def main(argv=None) -> int:
                        {"trace_workers": args.workers, "jobs": r["jobs"],
                         "total_s": time.perf_counter() - t})
     cfg = env_lib.EnvConfig(control=args.control, n_substeps=args.substeps,
-                            solver_iterations=args.iterations, ls_iterations=args.ls_iterations)
+                            solver_iterations=args.iterations, ls_iterations=args.ls_iterations,
+                            stage_barriers=args.stage_barriers)
     t = time.perf_counter()
     me = menv.make_multi_env(groups, args.batch, cfg)
     t_build = time.perf_counter() - t
@@ -236,7 +250,7 @@ def _report(args, groups, describe, batch, t_build, env_res, phys, extra) -> int
     dev = jax.devices()[0]
     res = {
         "groups": describe, "group_set": groups, "batch": batch, "steps": args.steps,
-        "substeps": args.substeps, "device": f"{dev.platform}:{getattr(dev, 'device_kind', '')}",
+        "substeps": args.substeps, "stage_barriers": args.stage_barriers, "device": f"{dev.platform}:{getattr(dev, 'device_kind', '')}",
         "jax": jax.__version__, "python": platform.python_version(), "build_s": t_build,
         **env_res, "physics": phys,
         "ratio_env_over_physics": env_res["env_steps_per_s"] / phys["physics_steps_per_s"],
@@ -249,6 +263,7 @@ def _report(args, groups, describe, batch, t_build, env_res, phys, extra) -> int
         ("device", res["device"]),
         ("groups / batch", f"{len(describe)} ({groups}) / {batch}"),
         ("programs", env_res.get("programs", "the multi-env as one program")),
+        ("stage barriers (env and physics)", str(args.stage_barriers)),
         ("compile multi-env rollout (s)", f"{env_res['compile_env_rollout_s']:.1f}"),
         ("compile reset (s)", f"{env_res['compile_reset_s']:.1f}"),
         ("compile physics rollout (s)", f"{phys['compile_rollout_s']:.1f}"),
@@ -266,7 +281,8 @@ def _report(args, groups, describe, batch, t_build, env_res, phys, extra) -> int
     md = ["| metric | value |", "|---|---|"] + [f"| {a} | {b} |" for a, b in rows]
     out.with_suffix(".md").write_text(
         f"Command: `bench_env.py --batch {args.batch} --steps {args.steps} --groups {groups} "
-        f"--substeps {args.substeps} --workers {args.workers}`\n\n" + "\n".join(md) + "\n")
+        f"--substeps {args.substeps} --workers {args.workers}"
+        + (" --stage-barriers" if args.stage_barriers else "") + "`\n\n" + "\n".join(md) + "\n")
     return 0
 
 

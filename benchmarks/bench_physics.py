@@ -40,6 +40,7 @@ class BenchConfig:
     ls_iterations: int | None = 8
     compile_threads: int = 1
     workers: int = 0  # > 0: trace and compile each scene in its own process (compile_procs)
+    stage_barriers: bool = False  # controllers.staged_step instead of mjx.step
 
 
 def _parse(argv) -> BenchConfig:
@@ -65,6 +66,9 @@ def _parse(argv) -> BenchConfig:
                         "here (default: one per scene up to the CPUs less one on >= 4 CPUs, else "
                         "0: all in this process); scenes are timed as they arrive, then all "
                         "again once every compile has finished")
+    p.add_argument("--stage-barriers", action="store_true",
+                   help="step with controllers.staged_step (mjx.step's stages behind "
+                        "optimization barriers) instead of mjx.step")
     a = p.parse_args(argv)
     from manimorph_jax import compile_procs
 
@@ -75,7 +79,7 @@ def _parse(argv) -> BenchConfig:
     return BenchConfig(scenes=tuple(a.scenes), batches=tuple(a.batches), steps=a.steps,
                        c_steps=a.c_steps, out=a.out, seed=a.seed, iterations=a.iterations,
                        ls_iterations=a.ls_iterations, compile_threads=a.compile_threads,
-                       workers=workers)
+                       workers=workers, stage_barriers=a.stage_barriers)
 
 
 def _scene(name: str):
@@ -106,7 +110,7 @@ def bench_c(scene, steps: int) -> float:
 
 
 def mjx_programs(scene, batch: int, steps: int, seed: int, iterations: int | None = None,
-                 ls_iterations: int | None = None):
+                 ls_iterations: int | None = None, stage_barriers: bool = False):
     """Jitted init(key) -> data and rollout(data) -> data for `batch` worlds, with their
     arguments: ((init, (key,)), (rollout, (abstract data,))).
 
@@ -118,8 +122,10 @@ def mjx_programs(scene, batch: int, steps: int, seed: int, iterations: int | Non
     import mujoco
     from mujoco import mjx
 
+    from manimorph_jax.controllers import staged_step
     from manimorph_jax.env import with_solver_caps
 
+    step = staged_step if stage_barriers else mjx.step
     m, sp = scene.mj_model, scene.spec
     mx = with_solver_caps(scene.mjx_model, iterations, ls_iterations)
     d = mujoco.MjData(m)
@@ -134,7 +140,7 @@ def mjx_programs(scene, batch: int, steps: int, seed: int, iterations: int | Non
 
     def rollout(dx):
         def body(dx, _):
-            return mjx.step(mx, dx.replace(ctrl=ctrl(dx))), None
+            return step(mx, dx.replace(ctrl=ctrl(dx))), None
         return jax.lax.scan(body, dx, None, length=steps)[0]
 
     def init(key):
@@ -154,12 +160,13 @@ def mjx_programs(scene, batch: int, steps: int, seed: int, iterations: int | Non
 
 
 def scene_programs(scene: str, batches: list[int], steps: int, seed: int,
-                   iterations: int | None, ls_iterations: int | None) -> dict:
+                   iterations: int | None, ls_iterations: int | None,
+                   stage_barriers: bool = False) -> dict:
     """Builder for compile_procs: {(scene, batch, "init" | "run"): (jitted, args)}."""
     obj, out = _scene(scene), {}
     for b in batches:
         out[scene, b, "init"], out[scene, b, "run"] = mjx_programs(
-            obj, b, steps, seed, iterations, ls_iterations)
+            obj, b, steps, seed, iterations, ls_iterations, stage_barriers)
     return out
 
 
@@ -225,7 +232,8 @@ def main(argv: list[str] | None = None) -> int:
             "when": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
             "jax": jax.__version__, "batches": list(cfg.batches), "steps": cfg.steps,
             "c_steps": cfg.c_steps, "iterations": cfg.iterations,
-            "ls_iterations": cfg.ls_iterations, "command": " ".join([sys.executable] + sys.argv)}
+            "ls_iterations": cfg.ls_iterations, "stage_barriers": cfg.stage_barriers,
+            "command": " ".join([sys.executable] + sys.argv)}
     rows = []
     scene_objs = {name: _scene(name) for name in names}
     for name, scene in scene_objs.items():  # C MuJoCo first: the compile threads would slow it
@@ -261,7 +269,8 @@ def main(argv: list[str] | None = None) -> int:
             time_scene(by_name[names[i]], programs, compile_s, len(done) < len(names))
 
         jobs = [{"scene": n, "batches": list(cfg.batches), "steps": cfg.steps, "seed": cfg.seed,
-                 "iterations": cfg.iterations, "ls_iterations": cfg.ls_iterations} for n in names]
+                 "iterations": cfg.iterations, "ls_iterations": cfg.ls_iterations,
+                 "stage_barriers": cfg.stage_barriers} for n in names]
         compile_s: dict = {}
         print(f"tracing and compiling {len(jobs)} scenes in {cfg.workers} processes",
               file=sys.stderr, flush=True)
@@ -282,7 +291,7 @@ def main(argv: list[str] | None = None) -> int:
         for name, scene in scene_objs.items():
             for b in cfg.batches:
                 progs = mjx_programs(scene, b, cfg.steps, cfg.seed, cfg.iterations,
-                                     cfg.ls_iterations)
+                                     cfg.ls_iterations, cfg.stage_barriers)
                 for part, (fn, args) in zip(("init", "run"), progs):
                     lowered[name, b, part] = fn.lower(*args)
         meta["lower_s"] = time.perf_counter() - t

@@ -1,20 +1,22 @@
 """Is a batched mjx.step slower as one fused program than as its stages? Fused vs staged steps.
 
     python benchmarks/diag_step_fusion.py --scene Jaco_Door --batches 1024 4096 16384 \
-        [--variants fused staged solve_split] [--repeats 3] [--profile DIR] [--out FILE]
+        [--variants fused staged] [--repeats 3] [--profile DIR] [--out FILE]
 
 Session 7 (H200) measured Jaco_Door at 16384 worlds: the stages of mjx.step jitted and vmapped
 one at a time (benchmarks/diag_mjx_stages.py) took about 170 ms together, the whole vmapped
 mjx.step 7045 ms; and bench_physics's Door scenes ran 10-30x slower at 1024 and 16384 worlds than
 at 4096. This script times one vmapped step per variant and batch, from the same state:
   fused        mjx.step as MJX has it (one program, XLA fuses across stages);
-  staged       the same calls in the same order (controllers.physics_substep's stages) with
+  staged       controllers.staged_step: the same calls in the same order with
                jax.lax.optimization_barrier between position, velocity, actuation+acceleration,
-               solver and integration, so no fusion crosses a stage;
-  solve_split  a barrier only before and after the constraint solver.
+               solver and integration, so no fusion crosses a stage (what the envs run with
+               `EnvConfig.stage_barriers`).
 Each row: compile seconds, XLA's temp buffer size (memory_analysis), median ms per step and
-physics steps/s, and the largest difference in qpos/qvel from the fused step after
-`--check-steps` steps (the variants compute the same arithmetic; XLA may round differently).
+physics steps/s (timed on the first variant's state after `--check-steps` steps from the
+keyframe with small random joint velocities), and the largest difference in qpos/qvel from the
+first variant after those steps (the variants compute the same arithmetic; XLA may round
+differently).
 `--profile DIR` writes a jax.profiler trace of each variant at the largest batch.
 """
 
@@ -33,40 +35,23 @@ def stamp(*msg) -> None:
     print(f"[{time.perf_counter() - T0:6.1f} s]", *msg, flush=True)
 
 
+VARIANTS = ("fused", "staged")
+
+
 def step_variant(name: str):
     """(m, d) -> d: one physics step of the named variant (MJX's Euler integrator)."""
-    import jax
     from mujoco import mjx
 
-    bar = jax.lax.optimization_barrier
+    from manimorph_jax import controllers
 
-    def staged(m, d, every: bool):
-        cut = bar if every else (lambda x: x)
-        d = cut(mjx.sensor_pos(m, mjx.fwd_position(m, d)))
-        d = cut(mjx.sensor_vel(m, mjx.fwd_velocity(m, d)))
-        d = mjx.fwd_acceleration(m, mjx.fwd_actuation(m, d))
-        d = bar(d)
-        if d._impl.efc_J.size == 0:
-            d = d.replace(qacc=d.qacc_smooth)
-        else:
-            d = bar(mjx.solve(m, d))
-        return mjx.euler(m, mjx.sensor_acc(m, d))
-
-    variants = {
-        "fused": mjx.step,
-        "staged": lambda m, d: staged(m, d, True),
-        "solve_split": lambda m, d: staged(m, d, False),
-    }
-    if name not in variants:
-        raise SystemExit(f"unknown variant {name!r}; valid: {', '.join(variants)}")
-    return variants[name]
+    return mjx.step if name == "fused" else controllers.staged_step
 
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--scene", default="Jaco_Door", help="ROBOT_TASK, e.g. Jaco_Door")
     p.add_argument("--batches", type=int, nargs="+", default=[1024, 4096, 16384])
-    p.add_argument("--variants", nargs="+", default=["fused", "staged", "solve_split"])
+    p.add_argument("--variants", nargs="+", default=list(VARIANTS))
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--check-steps", type=int, default=5)
     p.add_argument("--iterations", type=int, default=None, help="solver cap (default: the envs')")
@@ -74,8 +59,9 @@ def main(argv=None) -> int:
     p.add_argument("--profile", default=None, help="directory for jax.profiler traces")
     p.add_argument("--out", default=None, help="JSON results file")
     args = p.parse_args(argv)
-    for v in args.variants:
-        step_variant(v)  # unknown names fail before any work
+    bad = [v for v in args.variants if v not in VARIANTS]
+    if bad:
+        p.error(f"unknown variant {bad[0]!r}; valid: {', '.join(VARIANTS)}")
 
     from manimorph_jax import xla_env
 
@@ -97,8 +83,10 @@ def main(argv=None) -> int:
     rows = []
     for b in args.batches:
         qv = 0.05 * jax.random.normal(jax.random.PRNGKey(0), (b, sc.mj_model.nv))
-        db = jax.jit(jax.vmap(lambda v: mjx.forward(mx, d0.replace(qvel=v))))(qv)
-        ref = None
+        # Raw data (no mjx.forward: that would be one more full-scene compile per batch); the
+        # first variant's state after `check_steps` steps is what every variant is timed on.
+        db = jax.jit(jax.vmap(lambda v: d0.replace(qvel=v)))(qv)
+        ref = timed_on = None
         for name in args.variants:
             fn = step_variant(name)
             t = time.perf_counter()
@@ -110,10 +98,11 @@ def main(argv=None) -> int:
             for _ in range(args.check_steps):
                 x = c(x)
             x = jax.block_until_ready(x)
+            timed_on = x if timed_on is None else timed_on
             ts = []
             for _ in range(args.repeats):
                 t = time.perf_counter()
-                jax.block_until_ready(c(db))
+                jax.block_until_ready(c(timed_on))
                 ts.append(time.perf_counter() - t)
             ms = 1e3 * float(np.median(ts))
             state = np.concatenate([np.asarray(x.qpos), np.asarray(x.qvel)], -1)
@@ -129,7 +118,7 @@ def main(argv=None) -> int:
             if args.profile and b == max(args.batches):
                 path = pathlib.Path(args.profile) / f"{args.scene}_{b}_{name}"
                 with jax.profiler.trace(str(path)):
-                    jax.block_until_ready(c(db))
+                    jax.block_until_ready(c(timed_on))
             if args.out:
                 pathlib.Path(args.out).write_text(json.dumps(rows, indent=1) + "\n")
     return 0

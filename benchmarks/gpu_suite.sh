@@ -10,6 +10,10 @@
 #   eval     bench_eval.py, multi_osc, 1000 episodes per scene of 100 steps              (T_EVAL=300)
 #   lift     sawyer_lift_osc training with --run.time-limit-s $LIFT_S (default 420)      (T_LIFT=560)
 #   flags    diag_xla_flags.py: XLA flag variants vs compile time and speed (not in the default set) (T_FLAGS=570)
+#   fusion   diag_step_fusion.py: Jaco_Door's fused mjx.step vs its stages behind optimization
+#            barriers, at 16384/4096/1024 worlds (not in the default set)                  (T_FUSION=500)
+# Compiled programs go to JAX's persistent cache (JAX_COMPILATION_CACHE_DIR, default
+# .cache/xla here): a stage run again on the same machine skips the compiles it finished.
 # A stage killed at its limit keeps what it wrote (bench_physics writes after every scene).
 # Tracing and compiling take most of a stage's time (BENCHMARKS.md): give physics and env >= 540 s.
 # Results land in OUTDIR (default benchmarks/results/gpu_<UTC date>), with one log per stage.
@@ -19,6 +23,7 @@ shift || true
 STAGES=${*:-physics env train eval lift}
 mkdir -p "$OUT_DIR"
 export PYTHONUNBUFFERED=1
+export JAX_COMPILATION_CACHE_DIR=${JAX_COMPILATION_CACHE_DIR:-$PWD/.cache/xla}
 run() {  # run NAME LIMIT CMD...
     local name=$1 limit=$2; shift 2
     echo "== $name (limit ${limit} s): $*" | tee -a "$OUT_DIR/suite.log"
@@ -46,7 +51,10 @@ for s in $STAGES; do
                  --run.eval-episodes 64 --run.log-every 5 --run.checkpoint-every 20 --ppo.num-envs 4096 \
                  --ppo.unroll-length 16 --ppo.num-timesteps 400000000 --ppo.lr-schedule constant \
                  --env.episode-length 200 ;;
+    fusion)  run fusion "${T_FUSION:-500}" $PY benchmarks/diag_step_fusion.py --scene Jaco_Door \
+                 --batches 16384 4096 1024 --variants staged fused --repeats 3 \
+                 --out "$OUT_DIR/step_fusion.json" ;;
     flags)   run flags "${T_FLAGS:-570}" $PY benchmarks/diag_xla_flags.py --out "$OUT_DIR/xla_flags" ;;
-    *) echo "unknown stage '$s'; valid: physics env train eval lift flags" >&2; exit 2 ;;
+    *) echo "unknown stage '$s'; valid: physics env train eval lift flags fusion" >&2; exit 2 ;;
     esac
 done

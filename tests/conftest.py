@@ -44,46 +44,56 @@ def pytest_runtest_protocol(item, nextitem):
             os.environ[_NO_OPT] = before
 
 
-# Seconds per test file in `make test` (2-core CPU, cold XLA cache, 2 workers). The suite is
-# bound by XLA compiles of a few heavy tests, and xdist's own order (files by test count,
-# handed out before the running ones end) split them 500 / 600 s; these weights split it
-# evenly. A file not listed weighs 2 s per test. Only the split depends on them.
+# Seconds per test file in `make test` (2-core CPU, cold XLA cache, 2 workers, measured at
+# 5b1f9eb). The suite is bound by XLA compiles of a few heavy tests, and xdist's own order
+# (files by test count, handed out before the running ones end) left one worker idle for a
+# minute or more; these weights split it evenly. A file not listed weighs 2 s per test. Only
+# the split depends on them.
 FILE_SECONDS = {
-    "test_env.py": 185,
-    "test_ppo.py": 174,
-    "test_evaluate.py": 168,
-    "test_export.py": 99,
     "test_train.py": 150,
-    "test_networks.py": 82,
-    "test_distributed.py": 80,
-    "test_tasks.py": 66,
-    "test_scenes.py": 62,
-    "test_controllers.py": 40,
-    "test_robosuite_adapter.py": 35,
+    "test_ppo.py": 146,
+    "test_evaluate.py": 139,
+    "test_env.py": 138,
+    "test_export.py": 88,
+    "test_scenes.py": 68,
+    "test_tasks.py": 59,
+    "test_distributed.py": 58,
+    "test_networks.py": 44,
+    "test_controllers.py": 26,
+    "test_robosuite_adapter.py": 25,  # after test_export's Sawyer export (45 s without it)
+    "test_staged_step.py": 45,
+    "test_graph.py": 5,
     "test_compile_procs.py": 4,
-    "test_graph.py": 3,
     "test_render.py": 2,
 }
+# Files that share in-process work go to one worker: test_robosuite_adapter reuses the Sawyer
+# export that test_export makes once per process.
+TOGETHER = (("test_export.py", "test_robosuite_adapter.py"),)
 
 
 def pytest_collection_modifyitems(config, items):
-    """Under `--dist loadgroup`: whole files (module fixtures compile once) packed into one
-    xdist group per worker, heaviest first onto the least loaded (deterministic, so that every
-    worker computes the same groups)."""
+    """Under `--dist loadgroup`: whole files (module fixtures compile once; TOGETHER as one
+    unit) packed into one xdist group per worker, heaviest first onto the least loaded
+    (deterministic, so that every worker computes the same groups)."""
     workerinput = getattr(config, "workerinput", None)
     # xdist workers run with dist "no"; `loadgroup` tells what the controller was given.
     if workerinput is None or not getattr(config.option, "loadgroup", False):
         return
     n = max(1, int(workerinput.get("workercount", 1)))
+    lead = {name: names[0] for names in TOGETHER for name in names}
+    file_of = lambda item: item.nodeid.split("::", 1)[0]
+    unit_of = lambda path: lead.get(os.path.basename(path), os.path.basename(path))
     counts: dict[str, int] = {}
     for item in items:
-        path = item.nodeid.split("::", 1)[0]
-        counts[path] = counts.get(path, 0) + 1
-    weight = {p: FILE_SECONDS.get(os.path.basename(p), 2.0 * c) for p, c in counts.items()}
+        counts[file_of(item)] = counts.get(file_of(item), 0) + 1
+    weight: dict[str, float] = {}
+    for path, c in counts.items():
+        weight[unit_of(path)] = weight.get(unit_of(path), 0.0) + FILE_SECONDS.get(
+            os.path.basename(path), 2.0 * c)
     load, group = [0.0] * n, {}
-    for path in sorted(weight, key=lambda p: (-weight[p], p)):
+    for unit in sorted(weight, key=lambda u: (-weight[u], u)):
         i = min(range(n), key=lambda k: (load[k], k))
-        group[path] = f"worker{i}"
-        load[i] += weight[path]
+        group[unit] = f"worker{i}"
+        load[i] += weight[unit]
     for item in items:
-        item.add_marker(pytest.mark.xdist_group(group[item.nodeid.split("::", 1)[0]]))
+        item.add_marker(pytest.mark.xdist_group(group[unit_of(file_of(item))]))

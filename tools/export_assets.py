@@ -16,8 +16,9 @@ MJCF, and rewrites it into a scene that MuJoCo MJX can simulate quickly:
   (a capsule, or a box where that protrudes less) fitted to robosuite's collision geometry of
   that link, colliding with the table only: Wipe penalises and ends the episode on any arm-link
   contact;
-* geoms MJX cannot collide (cylinder vs box) become capsules (static door frame) or low-poly
-  convex prisms (moving cylinders such as the Lift cylinder and the door handle base);
+* geoms MJX cannot collide (cylinder vs box) become capsules (static door frame; the door handle
+  base, a rod, as a capsule of the cylinder's length) or low-poly convex prisms (the Lift
+  cylinder, whose flat faces matter); a prism costs MJX a convex-mesh collision per pair;
 * meshes, textures and materials are dropped: the scenes need no files besides themselves.
 
 The randomised parts of robosuite's resets (object size and placement) are frozen at their
@@ -79,7 +80,7 @@ DOOR_ROLES = {
     "r_frame": ("door_frame", "capsule"),
     "l_frame": ("door_frame", "capsule"),
     "panel": ("door_part", None),
-    "handle_base": ("door_part", "prism"),
+    "handle_base": ("door_part", "rod"),
     "handle": ("door_part", None),
     "latch": ("door_latch", None),
     "latch_tip": ("door_latch", None),
@@ -594,6 +595,10 @@ def rewrite_xml(xml: str, m1, roles: dict[str, tuple[str, str | None]], task: st
         elif conv == "capsule":
             geom.set("type", "capsule")
             geom.set("size", _fmt(m1.geom_size[gid, :2]))
+        elif conv == "rod":  # cylinder -> capsule of the same radius and overall length
+            r, h = (float(x) for x in m1.geom_size[gid, :2])
+            geom.set("type", "capsule")
+            geom.set("size", _fmt([r, max(h - r, 0.0)]))
         elif conv == "prism":
             mesh_name = name + "_prism"
             asset.append(ET.Element("mesh", {"name": mesh_name, "vertex": " ".join(

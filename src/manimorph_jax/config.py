@@ -73,6 +73,8 @@ class EnvConfig:
         CPU-friendly shape for smoke runs on the MJX env).
       solver_iterations, ls_iterations: constraint-solver iteration caps (default 8 / 8,
         manimorph_jax.env.SOLVER_CAPS; none: the scenes' exported 50 / 50).
+      stage_barriers: optimization barriers between the physics stages of each substep
+        (manimorph_jax.env.EnvConfig.stage_barriers; off by default).
     """
 
     kind: str = "mjx"
@@ -81,6 +83,7 @@ class EnvConfig:
     reward: str = "task"
     solver_iterations: int | None = 8  # = manimorph_jax.env.SOLVER_CAPS (config stays jax-free)
     ls_iterations: int | None = 8
+    stage_barriers: bool = False
 
     def __post_init__(self):
         if self.kind not in ENV_KINDS:

@@ -25,7 +25,7 @@ clipped to the actuators' ctrlrange.
 from __future__ import annotations
 
 import dataclasses
-from typing import Any
+from typing import Any, Callable
 
 import flax.struct
 import jax
@@ -579,6 +579,7 @@ def physics_substep(
     arm_action: jax.Array,
     grip_action: jax.Array,
     first: jax.Array,
+    barriers: bool = False,
 ) -> tuple[mjx.Data, ControllerState]:
     """One 2 ms physics substep with the controller in the loop (robosuite's step1/control/step2).
 
@@ -587,13 +588,15 @@ def physics_substep(
 
     Args:
       first: [] bool, True on the control step's first substep: the goal is set from this state.
+      barriers: put jax.lax.optimization_barrier between the stages (position, velocity,
+        control + actuation + acceleration, solver, integration), so that XLA fuses no kernel
+        across them (see `staged_step`). Same arithmetic; only rounding may differ.
     """
     if m.opt.integrator != mujoco.mjtIntegrator.mjINT_EULER:
         raise ValueError("physics_substep implements robosuite's Euler integrator only")
-    d = mjx.fwd_position(m, d)
-    d = mjx.sensor_pos(m, d)
-    d = mjx.fwd_velocity(m, d)
-    d = mjx.sensor_vel(m, d)
+    cut = jax.lax.optimization_barrier if barriers else (lambda x: x)
+    d = cut(mjx.sensor_pos(m, mjx.fwd_position(m, d)))
+    d = cut(mjx.sensor_vel(m, mjx.fwd_velocity(m, d)))
     s = arm_state(m, d, spec)
     # A real branch: `first` comes from the substep loop's counter, unbatched under vmap, so the
     # goal is computed once per control step rather than on every substep.
@@ -601,15 +604,35 @@ def physics_substep(
                       lambda c: c, cs)
     ctrl, cs = compute_ctrl(control, m, spec, s, cs, d.ctrl)
     d = d.replace(ctrl=ctrl)
-    d = mjx.fwd_actuation(m, d)
-    d = mjx.fwd_acceleration(m, d)
+    d, cs = cut((mjx.fwd_acceleration(m, mjx.fwd_actuation(m, d)), cs))
+    return _solve_and_integrate(m, d, cut), cs
+
+
+def _solve_and_integrate(m: mjx.Model, d: mjx.Data, cut: Callable[[Any], Any]) -> mjx.Data:
+    """The end of mjx.step after fwd_acceleration: the constraint solver, then Euler."""
     if d._impl.efc_J.size == 0:  # no constraint rows: MJX's forward skips the solver too
         d = d.replace(qacc=d.qacc_smooth)
     else:
-        d = mjx.solve(m, d)
-    d = mjx.sensor_acc(m, d)
-    d = mjx.euler(m, d)
-    return d, cs
+        d = cut(mjx.solve(m, d))
+    return mjx.euler(m, mjx.sensor_acc(m, d))
+
+
+def staged_step(m: mjx.Model, d: mjx.Data, barriers: bool = True) -> mjx.Data:
+    """mjx.step (forward + Euler) with jax.lax.optimization_barrier between its stages.
+
+    The same calls in the same order as mjx.step, so the same arithmetic (XLA may round
+    differently). On the H200, one vmapped mjx.step of Jaco_Door at 16384 worlds took 7.0 s
+    while its stages compiled one by one took 0.15 s together (BENCHMARKS.md, session 7): the
+    barriers keep XLA from fusing across the stages. benchmarks/diag_step_fusion.py compares the
+    two; `EnvConfig.stage_barriers` puts the same barriers into the envs' substep.
+    """
+    if m.opt.integrator != mujoco.mjtIntegrator.mjINT_EULER:
+        raise ValueError("staged_step implements MuJoCo's Euler integrator only")
+    cut = jax.lax.optimization_barrier if barriers else (lambda x: x)
+    d = cut(mjx.sensor_pos(m, mjx.fwd_position(m, d)))
+    d = cut(mjx.sensor_vel(m, mjx.fwd_velocity(m, d)))
+    d = cut(mjx.fwd_acceleration(m, mjx.fwd_actuation(m, d)))
+    return _solve_and_integrate(m, d, cut)
 
 
 def control_step(
@@ -621,11 +644,14 @@ def control_step(
     arm_action: jax.Array,
     grip_action: jax.Array,
     n_substeps: int = 25,
+    barriers: bool = False,
 ) -> tuple[mjx.Data, ControllerState]:
-    """One 20 Hz env step: n_substeps physics substeps, the goal set on the first only."""
+    """One 20 Hz env step: n_substeps physics substeps, the goal set on the first only
+    (`barriers`: see physics_substep)."""
 
     def body(i, carry):
         d, cs = carry
-        return physics_substep(control, m, spec, d, cs, arm_action, grip_action, i == 0)
+        return physics_substep(control, m, spec, d, cs, arm_action, grip_action, i == 0,
+                               barriers)
 
     return jax.lax.fori_loop(0, n_substeps, body, (d, cs))

@@ -60,6 +60,11 @@ class EnvConfig:
         Vmapped worlds run the Newton loop until the slowest world of the batch stops, and MJX's
         line search executes all of its iterations under vmap, so the caps bound the batched
         step's cost (see SOLVER_CAPS and BENCHMARKS.md).
+      stage_barriers: optimization barriers between the physics stages of every substep
+        (controllers.physics_substep), so that XLA fuses no kernel across them. Off by default;
+        on the H200 the fused vmapped mjx.step of the Door scenes ran 10-50x slower than its
+        stages at some batch sizes (BENCHMARKS.md, session 7); whether the barriers remove that
+        in the env is still to be measured (`bench_env.py --stage-barriers`).
     """
 
     control: str = "osc"
@@ -69,6 +74,7 @@ class EnvConfig:
     randomize_model: bool = True
     solver_iterations: int | None = SOLVER_CAPS[0]
     ls_iterations: int | None = SOLVER_CAPS[1]
+    stage_barriers: bool = False
 
     def __post_init__(self):
         if self.control not in ctl.CONTROLS:
@@ -263,7 +269,7 @@ class Env:
         m = self.model(state.info["model"])
         arm_a, grip_a = self.split_action(jnp.asarray(action, state.data.qpos.dtype))
         d, cs = ctl.control_step(self.cfg.control, m, self.arm, state.data, state.info["ctrl"],
-                                 arm_a, grip_a, self.cfg.n_substeps)
+                                 arm_a, grip_a, self.cfg.n_substeps, self.cfg.stage_barriers)
         tstate = self.task.after_step(m, d, state.info["tstate"])
         terms = self.task.reward_terms(m, d, tstate)
         reward = jnp.asarray(self.task.reward(terms), jnp.float32)
