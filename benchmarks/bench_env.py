@@ -92,14 +92,15 @@ def env_programs(me: menv.MultiEnv, steps: int, substeps: int, key) -> tuple[dic
 
 
 def group_programs(group: str, batch: int, steps: int, substeps: int, iterations, ls_iterations,
-                   seed: int, stage_barriers: bool = False) -> dict:
+                   seed: int, stage_barriers: bool = False,
+                   max_contact_points: int | None = None) -> dict:
     """compile_procs builder: one group's programs ((name, group) keys, abstract arguments):
       reset(key) -> raw group state;
       env(raw, key) -> (raw, mean rewards): `steps` env steps, random actions drawn inside;
       physics(data, key) -> data: the scene alone, `substeps` x mjx.step per control step."""
     cfg = env_lib.EnvConfig(control=group.split(":")[0], n_substeps=substeps,
                             solver_iterations=iterations, ls_iterations=ls_iterations,
-                            stage_barriers=stage_barriers)
+                            stage_barriers=stage_barriers, max_contact_points=max_contact_points)
     me = menv.make_multi_env(group, batch, cfg)
     (g,) = me.groups
     m = g.env.mjx_model
@@ -139,7 +140,8 @@ def run_in_workers(args, groups: str) -> dict:
     names = [f"{s.control}:{s.robot}_{s.task}" for s in specs]
     jobs = [{"group": n, "batch": s.batch, "steps": args.steps, "substeps": args.substeps,
              "iterations": args.iterations, "ls_iterations": args.ls_iterations,
-             "seed": args.seed, "stage_barriers": args.stage_barriers}
+             "seed": args.seed, "stage_barriers": args.stage_barriers,
+             "max_contact_points": args.max_contact_points}
             for n, s in zip(names, specs)]
     print(f"tracing {len(jobs)} groups in {args.workers} processes, compiling here", flush=True)
     progs, info = compile_procs.compile_in_processes(
@@ -194,6 +196,9 @@ def main(argv=None) -> int:
     p.add_argument("--stage-barriers", action="store_true",
                    help="optimization barriers between the physics stages, in the env's substep "
                         "and in the physics baseline (EnvConfig.stage_barriers)")
+    p.add_argument("--max-contact-points", type=int, default=None,
+                   help="MJX's contact cap per world, env and physics baseline "
+                        "(EnvConfig.max_contact_points; default: none)")
     p.add_argument("--out", default=str(RESULTS / "bench_env"), help="output path without suffix")
     p.add_argument("--workers", type=int, default=None,
                    help="trace each group in its own process, this many at once, and run the "
@@ -214,7 +219,8 @@ def main(argv=None) -> int:
                         "total_s": time.perf_counter() - t})
     cfg = env_lib.EnvConfig(control=args.control, n_substeps=args.substeps,
                             solver_iterations=args.iterations, ls_iterations=args.ls_iterations,
-                            stage_barriers=args.stage_barriers)
+                            stage_barriers=args.stage_barriers,
+                            max_contact_points=args.max_contact_points)
     t = time.perf_counter()
     me = menv.make_multi_env(groups, args.batch, cfg)
     t_build = time.perf_counter() - t
@@ -250,7 +256,8 @@ def _report(args, groups, describe, batch, t_build, env_res, phys, extra) -> int
     dev = jax.devices()[0]
     res = {
         "groups": describe, "group_set": groups, "batch": batch, "steps": args.steps,
-        "substeps": args.substeps, "stage_barriers": args.stage_barriers, "device": f"{dev.platform}:{getattr(dev, 'device_kind', '')}",
+        "substeps": args.substeps, "stage_barriers": args.stage_barriers,
+        "max_contact_points": args.max_contact_points, "device": f"{dev.platform}:{getattr(dev, 'device_kind', '')}",
         "jax": jax.__version__, "python": platform.python_version(), "build_s": t_build,
         **env_res, "physics": phys,
         "ratio_env_over_physics": env_res["env_steps_per_s"] / phys["physics_steps_per_s"],
@@ -264,6 +271,7 @@ def _report(args, groups, describe, batch, t_build, env_res, phys, extra) -> int
         ("groups / batch", f"{len(describe)} ({groups}) / {batch}"),
         ("programs", env_res.get("programs", "the multi-env as one program")),
         ("stage barriers (env and physics)", str(args.stage_barriers)),
+        ("contact cap per world", str(args.max_contact_points or "none")),
         ("compile multi-env rollout (s)", f"{env_res['compile_env_rollout_s']:.1f}"),
         ("compile reset (s)", f"{env_res['compile_reset_s']:.1f}"),
         ("compile physics rollout (s)", f"{phys['compile_rollout_s']:.1f}"),
@@ -282,7 +290,9 @@ def _report(args, groups, describe, batch, t_build, env_res, phys, extra) -> int
     out.with_suffix(".md").write_text(
         f"Command: `bench_env.py --batch {args.batch} --steps {args.steps} --groups {groups} "
         f"--substeps {args.substeps} --workers {args.workers}"
-        + (" --stage-barriers" if args.stage_barriers else "") + "`\n\n" + "\n".join(md) + "\n")
+        + (" --stage-barriers" if args.stage_barriers else "")
+        + (f" --max-contact-points {args.max_contact_points}" if args.max_contact_points else "")
+        + "`\n\n" + "\n".join(md) + "\n")
     return 0
 
 

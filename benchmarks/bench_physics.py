@@ -41,6 +41,7 @@ class BenchConfig:
     compile_threads: int = 1
     workers: int = 0  # > 0: trace and compile each scene in its own process (compile_procs)
     stage_barriers: bool = False  # controllers.staged_step instead of mjx.step
+    max_contact_points: int | None = None  # scenes.with_contact_cap
 
 
 def _parse(argv) -> BenchConfig:
@@ -69,6 +70,8 @@ def _parse(argv) -> BenchConfig:
     p.add_argument("--stage-barriers", action="store_true",
                    help="step with controllers.staged_step (mjx.step's stages behind "
                         "optimization barriers) instead of mjx.step")
+    p.add_argument("--max-contact-points", type=int, default=None,
+                   help="MJX's contact cap per world (scenes.with_contact_cap; default: none)")
     a = p.parse_args(argv)
     from manimorph_jax import compile_procs
 
@@ -79,7 +82,8 @@ def _parse(argv) -> BenchConfig:
     return BenchConfig(scenes=tuple(a.scenes), batches=tuple(a.batches), steps=a.steps,
                        c_steps=a.c_steps, out=a.out, seed=a.seed, iterations=a.iterations,
                        ls_iterations=a.ls_iterations, compile_threads=a.compile_threads,
-                       workers=workers, stage_barriers=a.stage_barriers)
+                       workers=workers, stage_barriers=a.stage_barriers,
+                       max_contact_points=a.max_contact_points)
 
 
 def _scene(name: str):
@@ -110,7 +114,8 @@ def bench_c(scene, steps: int) -> float:
 
 
 def mjx_programs(scene, batch: int, steps: int, seed: int, iterations: int | None = None,
-                 ls_iterations: int | None = None, stage_barriers: bool = False):
+                 ls_iterations: int | None = None, stage_barriers: bool = False,
+                 max_contact_points: int | None = None):
     """Jitted init(key) -> data and rollout(data) -> data for `batch` worlds, with their
     arguments: ((init, (key,)), (rollout, (abstract data,))).
 
@@ -125,7 +130,10 @@ def mjx_programs(scene, batch: int, steps: int, seed: int, iterations: int | Non
     from manimorph_jax.controllers import staged_step
     from manimorph_jax.env import with_solver_caps
 
+    from manimorph_jax.scenes import with_contact_cap
+
     step = staged_step if stage_barriers else mjx.step
+    scene = with_contact_cap(scene, max_contact_points)
     m, sp = scene.mj_model, scene.spec
     mx = with_solver_caps(scene.mjx_model, iterations, ls_iterations)
     d = mujoco.MjData(m)
@@ -161,12 +169,12 @@ def mjx_programs(scene, batch: int, steps: int, seed: int, iterations: int | Non
 
 def scene_programs(scene: str, batches: list[int], steps: int, seed: int,
                    iterations: int | None, ls_iterations: int | None,
-                   stage_barriers: bool = False) -> dict:
+                   stage_barriers: bool = False, max_contact_points: int | None = None) -> dict:
     """Builder for compile_procs: {(scene, batch, "init" | "run"): (jitted, args)}."""
     obj, out = _scene(scene), {}
     for b in batches:
         out[scene, b, "init"], out[scene, b, "run"] = mjx_programs(
-            obj, b, steps, seed, iterations, ls_iterations, stage_barriers)
+            obj, b, steps, seed, iterations, ls_iterations, stage_barriers, max_contact_points)
     return out
 
 
@@ -233,6 +241,7 @@ def main(argv: list[str] | None = None) -> int:
             "jax": jax.__version__, "batches": list(cfg.batches), "steps": cfg.steps,
             "c_steps": cfg.c_steps, "iterations": cfg.iterations,
             "ls_iterations": cfg.ls_iterations, "stage_barriers": cfg.stage_barriers,
+            "max_contact_points": cfg.max_contact_points,
             "command": " ".join([sys.executable] + sys.argv)}
     rows = []
     scene_objs = {name: _scene(name) for name in names}
@@ -270,7 +279,8 @@ def main(argv: list[str] | None = None) -> int:
 
         jobs = [{"scene": n, "batches": list(cfg.batches), "steps": cfg.steps, "seed": cfg.seed,
                  "iterations": cfg.iterations, "ls_iterations": cfg.ls_iterations,
-                 "stage_barriers": cfg.stage_barriers} for n in names]
+                 "stage_barriers": cfg.stage_barriers,
+                 "max_contact_points": cfg.max_contact_points} for n in names]
         compile_s: dict = {}
         print(f"tracing and compiling {len(jobs)} scenes in {cfg.workers} processes",
               file=sys.stderr, flush=True)
@@ -291,7 +301,8 @@ def main(argv: list[str] | None = None) -> int:
         for name, scene in scene_objs.items():
             for b in cfg.batches:
                 progs = mjx_programs(scene, b, cfg.steps, cfg.seed, cfg.iterations,
-                                     cfg.ls_iterations, cfg.stage_barriers)
+                                     cfg.ls_iterations, cfg.stage_barriers,
+                                     cfg.max_contact_points)
                 for part, (fn, args) in zip(("init", "run"), progs):
                     lowered[name, b, part] = fn.lower(*args)
         meta["lower_s"] = time.perf_counter() - t

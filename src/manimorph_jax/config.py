@@ -75,6 +75,8 @@ class EnvConfig:
         manimorph_jax.env.SOLVER_CAPS; none: the scenes' exported 50 / 50).
       stage_barriers: optimization barriers between the physics stages of each substep
         (manimorph_jax.env.EnvConfig.stage_barriers; off by default).
+      max_contact_points: MJX's contact cap per world (manimorph_jax.env.EnvConfig; none:
+        every contact slot, the default).
     """
 
     kind: str = "mjx"
@@ -84,6 +86,7 @@ class EnvConfig:
     solver_iterations: int | None = 8  # = manimorph_jax.env.SOLVER_CAPS (config stays jax-free)
     ls_iterations: int | None = 8
     stage_barriers: bool = False
+    max_contact_points: int | None = None
 
     def __post_init__(self):
         if self.kind not in ENV_KINDS:
@@ -94,10 +97,10 @@ class EnvConfig:
             raise ConfigError(f"env.episode_length must be positive, got {self.episode_length}")
         if self.reward not in ("task", "reach"):
             raise ConfigError(f"unknown env.reward {self.reward!r}; valid choices: task, reach")
-        for name in ("solver_iterations", "ls_iterations"):
+        for name in ("solver_iterations", "ls_iterations", "max_contact_points"):
             v = getattr(self, name)
             if v is not None and v < 1:
-                raise ConfigError(f"env.{name} must be >= 1 (or unset for the scene's), got {v}")
+                raise ConfigError(f"env.{name} must be >= 1 (or none), got {v}")
 
 
 @dataclasses.dataclass(frozen=True, kw_only=True)

@@ -65,6 +65,10 @@ class EnvConfig:
         on the H200 the fused vmapped mjx.step of the Door scenes ran 10-50x slower than its
         stages at some batch sizes (BENCHMARKS.md, session 7); whether the barriers remove that
         in the env is still to be measured (`bench_env.py --stage-barriers`).
+      max_contact_points: MJX's contact cap (scenes.with_contact_cap): at most this many
+        contacts per world, the most penetrating, instead of a slot for every contact each
+        geom pair could make (Lift 44-64, Door 96-140, Wipe 32-41 slots, 3 constraint rows
+        each). None (default): no cap, every slot.
     """
 
     control: str = "osc"
@@ -75,6 +79,7 @@ class EnvConfig:
     solver_iterations: int | None = SOLVER_CAPS[0]
     ls_iterations: int | None = SOLVER_CAPS[1]
     stage_barriers: bool = False
+    max_contact_points: int | None = None
 
     def __post_init__(self):
         if self.control not in ctl.CONTROLS:
@@ -83,7 +88,7 @@ class EnvConfig:
             raise ValueError(f"n_substeps must be >= 1, got {self.n_substeps}")
         if self.horizon is not None and self.horizon < 1:
             raise ValueError(f"horizon must be >= 1 or None, got {self.horizon}")
-        for name in ("solver_iterations", "ls_iterations"):
+        for name in ("solver_iterations", "ls_iterations", "max_contact_points"):
             v = getattr(self, name)
             if v is not None and v < 1:
                 raise ValueError(f"{name} must be >= 1 or None, got {v}")
@@ -147,7 +152,12 @@ class Env:
         if self.arm.grip_qpos.shape[0]:
             init_qpos[self.arm.grip_qpos] = self.arm.grip_init_qpos
         self._init_qpos = init_qpos
-        self.mjx_model = with_solver_caps(scene.mjx_model, cfg.solver_iterations, cfg.ls_iterations)
+        base = scene.mjx_model
+        if cfg.max_contact_points is not None:
+            from manimorph_jax.scenes import with_contact_cap
+
+            base = with_contact_cap(scene, cfg.max_contact_points).mjx_model
+        self.mjx_model = with_solver_caps(base, cfg.solver_iterations, cfg.ls_iterations)
         self.model_fields: tuple[str, ...] = (
             tuple(getattr(task, "model_fields", ())) if cfg.randomize_model else ())
         obj_ctx = task.object_context(scene)

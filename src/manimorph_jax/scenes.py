@@ -358,3 +358,35 @@ def _load(name: str, assets_dir: str, x64: bool = False) -> Scene:
                          "run `make assets`") from None
     return Scene(name=name, mj_model=m, mjx_model=mjx.put_model(m), spec=spec, entry=e,
                  path=path)
+
+
+def with_contact_cap(scene: Scene, max_contact_points: int | None) -> Scene:
+    """The scene with MJX's contact cap: at most `max_contact_points` contacts per condim group
+    (MJX keeps the most penetrating, `jax.lax.top_k` over all candidate contacts), instead of a
+    constraint-row slot for every contact each geom pair could make (Jaco_Door: 140 slots).
+
+    MJX reads the cap from the model's custom numeric "max_contact_points" (C MuJoCo ignores
+    it); the model is otherwise the exported one, field for field. Physics is unchanged as long
+    as no more than the cap of contacts are within reach at once; above it the shallowest are
+    dropped. None returns the scene itself.
+    """
+    if max_contact_points is None:
+        return scene
+    if max_contact_points < 1:
+        raise SceneError(f"max_contact_points must be >= 1 (or None), got {max_contact_points}")
+    x64 = np.dtype(jax.dtypes.canonicalize_dtype(np.float64)) == np.float64
+    return _capped(scene, int(max_contact_points), x64)
+
+
+def contact_capped_model(xml: str, max_contact_points: int) -> mujoco.MjModel:
+    """The MjModel of MJCF text `xml` with MJX's custom numeric "max_contact_points" added."""
+    spec = mujoco.MjSpec.from_string(xml)
+    spec.add_numeric(name="max_contact_points", data=[float(max_contact_points)])
+    return spec.compile()
+
+
+@functools.lru_cache(maxsize=32)
+def _capped(scene: Scene, cap: int, x64: bool) -> Scene:
+    del x64  # part of the cache key only: put_model's dtype follows the x64 mode in force
+    m = contact_capped_model(scene.path.read_text(), cap)
+    return dataclasses.replace(scene, mj_model=m, mjx_model=mjx.put_model(m))

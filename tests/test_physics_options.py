@@ -1,0 +1,121 @@
+"""Physics options against plain mjx.step, on a tiny scene with a hinge arm and a free box
+resting on the floor (4 active contacts): controllers.staged_step (mjx.step's stages behind
+optimization barriers, EnvConfig.stage_barriers) and MJX's contact cap
+(scenes.with_contact_cap, EnvConfig.max_contact_points)."""
+
+import jax
+import jax.numpy as jnp
+import mujoco
+import numpy as np
+import pytest
+from mujoco import mjx
+
+from manimorph_jax import config, controllers, scenes
+
+XML = """
+<mujoco>
+  <option timestep="0.002"/>
+  <worldbody>
+    <geom name="floor" type="plane" size="1 1 0.1"/>
+    <body name="link" pos="0 0 0.5">
+      <joint name="hinge" type="hinge" axis="0 1 0" damping="0.1"/>
+      <geom type="capsule" fromto="0 0 0 0.3 0 0" size="0.03" mass="1"/>
+    </body>
+    <body name="box" pos="0.2 0 0.049">
+      <freejoint/>
+      <geom type="box" size="0.05 0.05 0.05" mass="0.5"/>
+    </body>
+  </worldbody>
+  <actuator><motor joint="hinge" gear="1"/></actuator>
+</mujoco>
+"""
+
+
+@pytest.fixture(scope="module")
+def worlds():
+    m = mujoco.MjModel.from_xml_string(XML)
+    mx = mjx.put_model(m)
+    # The arm swings (a different speed per world); the box sits 1 mm into the floor.
+    qv = jnp.zeros((3, m.nv)).at[:, 0].set(jax.random.normal(jax.random.PRNGKey(0), (3,)))
+    d = jax.vmap(lambda v: mjx.make_data(mx).replace(qvel=v, ctrl=jnp.ones(m.nu)))(qv)
+    return mx, d
+
+
+@pytest.fixture(scope="module")
+def reference(worlds):
+    mx, d = worlds
+    return _run(mjx.step, mx, d)
+
+
+_JITTED = {}
+
+
+def _run(step, mx, d, n=10):
+    """n vmapped steps; one jitted function per step function (the model is an argument, so
+    models of one structure share a compile)."""
+    f = _JITTED.setdefault(step, jax.jit(jax.vmap(step, in_axes=(None, 0))))
+    for _ in range(n):
+        d = f(mx, d)
+    return jax.block_until_ready(d)
+
+
+def _staged_plain(m, d):
+    return controllers.staged_step(m, d, barriers=False)
+
+
+def test_staged_step_equals_mjx_step(worlds, reference):
+    mx, d = worlds
+    ref = reference
+    assert int((np.asarray(ref._impl.contact.dist) < 0).sum()) > 0, "no active contact: weak test"
+    same = _run(_staged_plain, mx, d)
+    staged = _run(controllers.staged_step, mx, d)
+    for name in ("qpos", "qvel", "qacc"):
+        np.testing.assert_array_equal(getattr(same, name), getattr(ref, name), err_msg=name)
+        np.testing.assert_allclose(getattr(staged, name), getattr(ref, name), rtol=1e-5,
+                                   atol=1e-6, err_msg=name)
+    assert not np.array_equal(np.asarray(ref.qpos), np.asarray(d.qpos))  # the worlds moved
+
+
+def test_staged_step_rejects_other_integrators():
+    m = mujoco.MjModel.from_xml_string(XML.replace('timestep="0.002"',
+                                                   'timestep="0.002" integrator="RK4"'))
+    mx = mjx.put_model(m)
+    with pytest.raises(ValueError, match="Euler"):
+        controllers.staged_step(mx, mjx.make_data(mx))
+
+
+def test_contact_cap_keeps_the_deepest_contacts(worlds):
+    """Cap 4: the 4 box-floor contacts are the deepest of the 8 slots, so a step's
+    accelerations are the plain step's (to rounding: the solver sees the rows in another
+    order). A dropped box contact would leave the box's weight unbalanced (~g)."""
+    from mujoco.mjx._src import collision_driver
+
+    mx, d = worlds
+    m = mujoco.MjModel.from_xml_string(XML)
+    capped = scenes.contact_capped_model(XML, 4)
+    assert len(collision_driver.make_condim(m)) == 8
+    assert len(collision_driver.make_condim(capped)) == 4
+    mc = mjx.put_model(capped)
+    dc = jax.vmap(lambda v: mjx.make_data(mc).replace(qvel=v, ctrl=jnp.ones(m.nu)))(d.qvel)
+    ref, out = _run(mjx.step, mx, d, n=1), _run(mjx.step, mc, dc, n=1)
+    assert out._impl.contact.dist.shape[-1] == 4
+    assert ((np.asarray(out._impl.contact.dist) < 0).sum(-1) == 4).all()
+    np.testing.assert_allclose(out.qacc, ref.qacc, atol=1e-3)  # |qacc| up to ~50
+    np.testing.assert_allclose(out.qpos, ref.qpos, atol=1e-6)
+    with pytest.raises(scenes.SceneError, match=">= 1"):
+        scenes.with_contact_cap(scenes.load_scene("IIWA", "lift"), 0)
+    assert scenes.with_contact_cap(scenes.load_scene("IIWA", "lift"), None) is scenes.load_scene(
+        "IIWA", "lift")
+
+
+def test_stage_barriers_override():
+    cfg = config.apply_overrides(config.get_experiment("sawyer_lift_osc"),
+                                 ["--env.stage-barriers", "true", "--env.max-contact-points", "24"])
+    assert cfg.env.stage_barriers is True and cfg.env.max_contact_points == 24
+    assert config.get_experiment("sawyer_lift_osc").env.stage_barriers is False
+    with pytest.raises(config.ConfigError):
+        config.apply_overrides(config.get_experiment("sawyer_lift_osc"),
+                               ["--env.stage-barriers", "maybe"])
+    with pytest.raises(config.ConfigError, match="max_contact_points"):
+        config.apply_overrides(config.get_experiment("sawyer_lift_osc"),
+                               ["--env.max-contact-points", "0"])
