@@ -14,6 +14,9 @@
 #            barriers, at 16384/4096/1024 worlds (not in the default set)                  (T_FUSION=500)
 # Compiled programs go to JAX's persistent cache (JAX_COMPILATION_CACHE_DIR, default
 # .cache/xla here): a stage run again on the same machine skips the compiles it finished.
+# Extra flags: PHYS_ARGS (e.g. "--stage-barriers --max-contact-points 32"), PHYS_STEPS (timed scan
+# length, default 25), PHYS_SCENES (default the 12 task scenes), ENV_ARGS (bench_env.py flags,
+# e.g. "--stage-barriers").
 # A stage killed at its limit keeps what it wrote (bench_physics writes after every scene).
 # Tracing and compiling take most of a stage's time (BENCHMARKS.md): give physics and env >= 540 s.
 # Results land in OUTDIR (default benchmarks/results/gpu_<UTC date>), with one log per stage.
@@ -37,11 +40,11 @@ run() {  # run NAME LIMIT CMD...
 PY=${PY:-python3}
 for s in $STAGES; do
     case $s in
-    physics) run physics "${T_PHYS:-900}" $PY benchmarks/bench_physics.py --batches 1024 4096 16384 --steps 100 --compile-threads 16 \
+    physics) run physics "${T_PHYS:-900}" $PY benchmarks/bench_physics.py --batches 1024 4096 16384 --steps "${PHYS_STEPS:-25}" --compile-threads 16 ${PHYS_ARGS:-} \
                  --c-steps 1000 --out "$OUT_DIR/physics" \
-                 --scenes Jaco_Lift Jaco_Door Jaco_Wipe IIWA_Lift IIWA_Door IIWA_Wipe Kinova3_Lift \
-                 Kinova3_Door Kinova3_Wipe Sawyer_Lift Sawyer_Door Sawyer_Wipe ;;
-    env)     run env "${T_ENV:-240}" $PY benchmarks/bench_env.py --batch 8192 --steps 20 --out "$OUT_DIR/bench_env" ;;
+                 --scenes ${PHYS_SCENES:-Jaco_Lift Jaco_Door Jaco_Wipe IIWA_Lift IIWA_Door IIWA_Wipe \
+                 Kinova3_Lift Kinova3_Door Kinova3_Wipe Sawyer_Lift Sawyer_Door Sawyer_Wipe} ;;
+    env)     run env "${T_ENV:-240}" $PY benchmarks/bench_env.py --batch 8192 --steps 20 ${ENV_ARGS:-} --out "$OUT_DIR/bench_env" ;;
     train)   run train "${T_TRAIN:-360}" $PY benchmarks/bench_train.py --exp multi_osc --num-envs 8192 \
                  --iterations 2 --out "$OUT_DIR/bench_train" ;;
     eval)    run eval "${T_EVAL:-300}" $PY benchmarks/bench_eval.py --exp multi_osc --episodes 1000 \
