@@ -29,6 +29,11 @@ VARIANTS = {
                      "WHILE,CONDITIONAL", True),
     "autotune0_cmdbuf_while": ("--xla_gpu_autotune_level=0 --xla_gpu_enable_command_buffer=FUSION,"
                                "CUBLAS,CUBLASLT,CUSTOM_CALL,CUDNN,WHILE,CONDITIONAL", False),
+    # Session 7: Door's fused step is 10-50x slower than its stages at some batch sizes. Two
+    # passes whose output depends on shapes and that MJX's scatters and loops go through:
+    "no_scatter_determinism": ("--xla_gpu_enable_scatter_determinism_expander=false", False),
+    "no_loop_unrolling": ("--xla_gpu_enable_while_loop_unrolling=WHILE_LOOP_UNROLLING_NO_UNROLL",
+                          False),
 }
 SUBSTEPS = 25
 
