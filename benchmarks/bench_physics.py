@@ -42,6 +42,7 @@ class BenchConfig:
     workers: int = 0  # > 0: trace and compile each scene in its own process (compile_procs)
     stage_barriers: bool = False  # controllers.staged_step instead of mjx.step
     max_contact_points: int | None = None  # scenes.with_contact_cap
+    max_run_s: float = 20.0  # a slower warm-up rollout is the measurement (time_mjx)
 
 
 def _parse(argv) -> BenchConfig:
@@ -72,6 +73,8 @@ def _parse(argv) -> BenchConfig:
                         "optimization barriers) instead of mjx.step")
     p.add_argument("--max-contact-points", type=int, default=None,
                    help="MJX's contact cap per world (scenes.with_contact_cap; default: none)")
+    p.add_argument("--max-run-s", type=float, default=20.0,
+                   help="a warm-up rollout slower than this is the measurement (no second run)")
     a = p.parse_args(argv)
     from manimorph_jax import compile_procs
 
@@ -83,7 +86,7 @@ def _parse(argv) -> BenchConfig:
                        c_steps=a.c_steps, out=a.out, seed=a.seed, iterations=a.iterations,
                        ls_iterations=a.ls_iterations, compile_threads=a.compile_threads,
                        workers=workers, stage_barriers=a.stage_barriers,
-                       max_contact_points=a.max_contact_points)
+                       max_contact_points=a.max_contact_points, max_run_s=a.max_run_s)
 
 
 def _scene(name: str):
@@ -178,18 +181,29 @@ def scene_programs(scene: str, batches: list[int], steps: int, seed: int,
     return out
 
 
-def time_mjx(init_c, run_c, key) -> dict:
-    """Steps/s of one compiled rollout (after a warm-up run) from init_c(key)."""
+def time_mjx(init_c, run_c, key, max_run_s: float = float("inf")) -> dict:
+    """Steps/s of one compiled rollout (after a warm-up run) from init_c(key).
+
+    A warm-up that took longer than `max_run_s` is itself the measurement (`timed_run` says
+    which): a pathologically slow cell (Door at 16384 worlds on the H200: 71 s per 25-step scan)
+    then costs one rollout instead of two.
+    """
     import jax
     import jax.numpy as jnp
 
-    out = run_c(init_c(key))  # warm-up run
-    jax.block_until_ready(out)
+    d0 = jax.block_until_ready(init_c(key))
+    t0 = time.perf_counter()
+    out = jax.block_until_ready(run_c(d0))  # warm-up run
+    warm_s = time.perf_counter() - t0
+    if warm_s > max_run_s:
+        return {"run_s": warm_s, "timed_run": "warm-up", "warmup_s": warm_s,
+                "finite": bool(jnp.isfinite(out.qpos).all())}
     t0 = time.perf_counter()
     out = run_c(out)
     jax.block_until_ready(out)
     run_s = time.perf_counter() - t0
-    return {"run_s": run_s, "finite": bool(jnp.isfinite(out.qpos).all())}
+    return {"run_s": run_s, "timed_run": "second", "warmup_s": warm_s,
+            "finite": bool(jnp.isfinite(out.qpos).all())}
 
 
 def _markdown(rows: list[dict], meta: dict) -> str:
@@ -202,14 +216,16 @@ def _markdown(rows: list[dict], meta: dict) -> str:
               if meta.get("workers") else "All programs ")
              + f"compiled in {meta.get('compile_wall_s', float('nan')):.0f} s wall, "
              f"{meta.get('compile_threads', 1)} at a time (a cell's compile time is its own, "
-             "inflated when compiles share the CPUs).", "", head,
+             "inflated when compiles share the CPUs; `w`: timed on the warm-up rollout, which "
+             "took longer than --max-run-s).", "", head,
              "|" + "---|" * (3 + len(batches))]
     for r in rows:
         cells = [r["scene"], str(r["pairs"]), f"{r['c_steps_per_s']:.0f}"]
         for b in batches:
             x = r["mjx"].get(str(b))
             cells.append("-" if x is None else
-                         f"{x['steps_per_s']:.3g} ({x['compile_s']:.0f})" + ("" if x["finite"] else " NaN"))
+                         f"{x['steps_per_s']:.3g} ({x['compile_s']:.0f})" + ("" if x["finite"] else " NaN")
+                         + (" w" if x.get("timed_run") == "warm-up" else ""))
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
@@ -256,7 +272,8 @@ def main(argv: list[str] | None = None) -> int:
     def time_scene(row, compiled, compile_s, during_compile: bool):
         name = row["scene"]
         for b in cfg.batches:
-            r = time_mjx(compiled[name, b, "init"], compiled[name, b, "run"], key)
+            r = time_mjx(compiled[name, b, "init"], compiled[name, b, "run"], key,
+                         cfg.max_run_s)
             c_s = compile_s[name, b, "run"]
             row["mjx"][str(b)] = {"compile_s": c_s, "steps_per_s": b * cfg.steps / r["run_s"],
                                   "timed_during_compile": during_compile, **r}
