@@ -312,7 +312,7 @@ def main(argv: list[str] | None = None) -> int:
               flush=True)
         for row in rows:
             if any(x["timed_during_compile"] for x in row["mjx"].values()):
-                md = time_scene(row, compiled, compile_s, False)
+                time_scene(row, compiled, compile_s, False)
     else:
         lowered = {}
         for name, scene in scene_objs.items():
@@ -329,8 +329,8 @@ def main(argv: list[str] | None = None) -> int:
                                                                          cfg.compile_threads)
         print(f"compiled in {meta['compile_wall_s']:.1f} s", file=sys.stderr, flush=True)
         for row in rows:
-            md = time_scene(row, compiled, compile_s, False)
-    print(md)
+            time_scene(row, compiled, compile_s, False)
+    print(_write(rows, meta, cfg.out))  # the final table, with the meta completed above
     return 0
 
 

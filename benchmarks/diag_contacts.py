@@ -1,10 +1,12 @@
 """How many MJX contacts are active per world during an episode (to choose a contact cap).
 
     python benchmarks/diag_contacts.py --scene Sawyer_Lift --policy lift --worlds 4 --steps 80
-    python benchmarks/diag_contacts.py --scene Jaco_Door --policy random --worlds 8 --steps 100
+    python benchmarks/diag_contacts.py --scene Jaco_Door --policy lift --worlds 4 --steps 80
 
 Runs the env (OSC, auto-reset) for `steps` control steps on `worlds` worlds under a policy
-(`lift`: scripted.lift_policy, Lift scenes only; `random`: uniform actions in [-1, 1]; `zero`)
+(`lift`: scripted.lift_policy, which moves onto the object node and closes the gripper: Lift's
+cube, Door's handle (it then keeps pressing, Door's grasp-flag column being the hinge angle);
+`random`: uniform actions in [-1, 1]; `zero`)
 and counts, after every control step, the contacts whose distance is below 0 (in contact) and
 below `--near` (about to be). MJX gives every contact each geom pair could make a slot (the
 scene's slot count is printed); `EnvConfig.max_contact_points` keeps only the deepest N, which
@@ -32,8 +34,8 @@ def main(argv=None) -> int:
     args = p.parse_args(argv)
     robot, _, task = args.scene.partition("_")
     task = task.lower()
-    if args.policy == "lift" and task != "lift":
-        p.error(f"--policy lift needs a Lift scene, got {args.scene}")
+    if args.policy == "lift" and task == "wipe":
+        p.error("--policy lift needs a Lift or Door scene (an object node), got " + args.scene)
 
     from manimorph_jax import xla_env
 
