@@ -27,7 +27,6 @@ import jax
 
 from manimorph_jax import xla_env
 import jax.numpy as jnp
-from mujoco import mjx
 
 from manimorph_jax import controllers as ctl
 from manimorph_jax import env as env_lib
@@ -41,11 +40,6 @@ def _block(x):
     return jax.tree_util.tree_map(lambda a: a.block_until_ready() if hasattr(a, "block_until_ready") else a, x)
 
 
-def physics_step_fn(barriers: bool):
-    """mjx.step, or the same stages behind optimization barriers (the env's `stage_barriers`)."""
-    return (lambda m, d: ctl.staged_step(m, d)) if barriers else mjx.step
-
-
 def env_programs(me: menv.MultiEnv, steps: int, substeps: int, key) -> tuple[dict, dict]:
     """Lowered programs (abstract shapes only) and their inputs:
       reset(key) -> state;
@@ -54,7 +48,7 @@ def env_programs(me: menv.MultiEnv, steps: int, substeps: int, key) -> tuple[dic
         step with a random ctrl, no controller/obs/reward/reset: the bound for the env.
     """
     models = [g.env.mjx_model for g in me.groups]
-    step = physics_step_fn(me.groups[0].env.cfg.stage_barriers)
+    step = ctl.step_fn(me.groups[0].env.cfg.stage_barriers)
 
     def env_rollout(state, key):
         def body(s, k):
@@ -104,7 +98,7 @@ def group_programs(group: str, batch: int, steps: int, substeps: int, iterations
     me = menv.make_multi_env(group, batch, cfg)
     (g,) = me.groups
     m = g.env.mjx_model
-    step = physics_step_fn(stage_barriers)
+    step = ctl.step_fn(stage_barriers)
 
     def env_rollout(state, key):
         def body(s, k):

@@ -130,12 +130,11 @@ def mjx_programs(scene, batch: int, steps: int, seed: int, iterations: int | Non
     import mujoco
     from mujoco import mjx
 
-    from manimorph_jax.controllers import staged_step
+    from manimorph_jax.controllers import step_fn
     from manimorph_jax.env import with_solver_caps
-
     from manimorph_jax.scenes import with_contact_cap
 
-    step = staged_step if stage_barriers else mjx.step
+    step = step_fn(stage_barriers)
     scene = with_contact_cap(scene, max_contact_points)
     m, sp = scene.mj_model, scene.spec
     mx = with_solver_caps(scene.mjx_model, iterations, ls_iterations)

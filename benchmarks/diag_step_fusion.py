@@ -4,7 +4,7 @@
         [--variants fused staged] [--repeats 3] [--profile DIR] [--out FILE]
 
 Session 7 (H200) measured Jaco_Door at 16384 worlds: the stages of mjx.step jitted and vmapped
-one at a time (benchmarks/diag_mjx_stages.py) took about 170 ms together, the whole vmapped
+one at a time (benchmarks/diag_mjx_stages.py) took about 145 ms together, the whole vmapped
 mjx.step 7045 ms; and bench_physics's Door scenes ran 10-30x slower at 1024 and 16384 worlds than
 at 4096. This script times one vmapped step per variant and batch, from the same state:
   fused        mjx.step as MJX has it (one program, XLA fuses across stages);
@@ -38,15 +38,6 @@ def stamp(*msg) -> None:
 VARIANTS = ("fused", "staged")
 
 
-def step_variant(name: str):
-    """(m, d) -> d: one physics step of the named variant (MJX's Euler integrator)."""
-    from mujoco import mjx
-
-    from manimorph_jax import controllers
-
-    return mjx.step if name == "fused" else controllers.staged_step
-
-
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--scene", default="Jaco_Door", help="ROBOT_TASK, e.g. Jaco_Door")
@@ -72,6 +63,7 @@ def main(argv=None) -> int:
     from mujoco import mjx
 
     from manimorph_jax import scenes
+    from manimorph_jax.controllers import step_fn
     from manimorph_jax.env import SOLVER_CAPS, with_solver_caps
 
     robot, _, task = args.scene.partition("_")
@@ -88,7 +80,7 @@ def main(argv=None) -> int:
         db = jax.jit(jax.vmap(lambda v: d0.replace(qvel=v)))(qv)
         ref = timed_on = None
         for name in args.variants:
-            fn = step_variant(name)
+            fn = step_fn(name == "staged")
             t = time.perf_counter()
             c = jax.jit(jax.vmap(lambda d, fn=fn: fn(mx, d))).lower(db).compile()
             compile_s = time.perf_counter() - t

@@ -594,9 +594,8 @@ def physics_substep(
     """
     if m.opt.integrator != mujoco.mjtIntegrator.mjINT_EULER:
         raise ValueError("physics_substep implements robosuite's Euler integrator only")
-    cut = jax.lax.optimization_barrier if barriers else (lambda x: x)
-    d = cut(mjx.sensor_pos(m, mjx.fwd_position(m, d)))
-    d = cut(mjx.sensor_vel(m, mjx.fwd_velocity(m, d)))
+    cut = _cut(barriers)
+    d = _position_and_velocity(m, d, cut)
     s = arm_state(m, d, spec)
     # A real branch: `first` comes from the substep loop's counter, unbatched under vmap, so the
     # goal is computed once per control step rather than on every substep.
@@ -606,6 +605,17 @@ def physics_substep(
     d = d.replace(ctrl=ctrl)
     d, cs = cut((mjx.fwd_acceleration(m, mjx.fwd_actuation(m, d)), cs))
     return _solve_and_integrate(m, d, cut), cs
+
+
+def _cut(barriers: bool) -> Callable[[Any], Any]:
+    """Where the stages meet: an optimization barrier, or nothing."""
+    return jax.lax.optimization_barrier if barriers else (lambda x: x)
+
+
+def _position_and_velocity(m: mjx.Model, d: mjx.Data, cut: Callable[[Any], Any]) -> mjx.Data:
+    """The start of mjx.step: position stage (kinematics, collision, constraints), velocity stage."""
+    d = cut(mjx.sensor_pos(m, mjx.fwd_position(m, d)))
+    return cut(mjx.sensor_vel(m, mjx.fwd_velocity(m, d)))
 
 
 def _solve_and_integrate(m: mjx.Model, d: mjx.Data, cut: Callable[[Any], Any]) -> mjx.Data:
@@ -628,11 +638,16 @@ def staged_step(m: mjx.Model, d: mjx.Data, barriers: bool = True) -> mjx.Data:
     """
     if m.opt.integrator != mujoco.mjtIntegrator.mjINT_EULER:
         raise ValueError("staged_step implements MuJoCo's Euler integrator only")
-    cut = jax.lax.optimization_barrier if barriers else (lambda x: x)
-    d = cut(mjx.sensor_pos(m, mjx.fwd_position(m, d)))
-    d = cut(mjx.sensor_vel(m, mjx.fwd_velocity(m, d)))
+    cut = _cut(barriers)
+    d = _position_and_velocity(m, d, cut)
     d = cut(mjx.fwd_acceleration(m, mjx.fwd_actuation(m, d)))
     return _solve_and_integrate(m, d, cut)
+
+
+def step_fn(stage_barriers: bool) -> Callable[[mjx.Model, mjx.Data], mjx.Data]:
+    """The physics step without a controller: `staged_step` with stage barriers, else mjx.step
+    (the benchmarks' baseline for `EnvConfig.stage_barriers`)."""
+    return staged_step if stage_barriers else mjx.step
 
 
 def control_step(

@@ -152,12 +152,10 @@ class Env:
         if self.arm.grip_qpos.shape[0]:
             init_qpos[self.arm.grip_qpos] = self.arm.grip_init_qpos
         self._init_qpos = init_qpos
-        base = scene.mjx_model
-        if cfg.max_contact_points is not None:
-            from manimorph_jax.scenes import with_contact_cap
+        from manimorph_jax.scenes import with_contact_cap  # None: the scene itself, any kind
 
-            base = with_contact_cap(scene, cfg.max_contact_points).mjx_model
-        self.mjx_model = with_solver_caps(base, cfg.solver_iterations, cfg.ls_iterations)
+        self.mjx_model = with_solver_caps(with_contact_cap(scene, cfg.max_contact_points).mjx_model,
+                                          cfg.solver_iterations, cfg.ls_iterations)
         self.model_fields: tuple[str, ...] = (
             tuple(getattr(task, "model_fields", ())) if cfg.randomize_model else ())
         obj_ctx = task.object_context(scene)

@@ -324,10 +324,13 @@ def load_scene(robot: str, task: str, variant: str | None = None, *,
       SceneError: (a ValueError) unknown names, missing or corrupt manifest or scene file.
     """
     name = scene_name(robot, task, variant)
-    # mjx.put_model's float dtype follows the x64 mode in force, so the cache is keyed on it:
-    # a model loaded inside `jax.enable_x64(True)` must not be handed out to float32 code.
-    x64 = np.dtype(jax.dtypes.canonicalize_dtype(np.float64)) == np.float64
-    return _load(name, str(pathlib.Path(assets_dir or ASSETS_DIR).resolve()), x64)
+    return _load(name, str(pathlib.Path(assets_dir or ASSETS_DIR).resolve()), _x64())
+
+
+def _x64() -> bool:
+    """Whether x64 is in force. mjx.put_model's float dtype follows it, so the scene caches are
+    keyed on it: a model loaded inside `jax.enable_x64(True)` must not reach float32 code."""
+    return np.dtype(jax.dtypes.canonicalize_dtype(np.float64)) == np.float64
 
 
 @functools.lru_cache(maxsize=32)
@@ -374,8 +377,7 @@ def with_contact_cap(scene: Scene, max_contact_points: int | None) -> Scene:
         return scene
     if max_contact_points < 1:
         raise SceneError(f"max_contact_points must be >= 1 (or None), got {max_contact_points}")
-    x64 = np.dtype(jax.dtypes.canonicalize_dtype(np.float64)) == np.float64
-    return _capped(scene, int(max_contact_points), x64)
+    return _capped(scene, int(max_contact_points), _x64())
 
 
 def contact_capped_model(xml: str, max_contact_points: int) -> mujoco.MjModel:
@@ -387,6 +389,6 @@ def contact_capped_model(xml: str, max_contact_points: int) -> mujoco.MjModel:
 
 @functools.lru_cache(maxsize=32)
 def _capped(scene: Scene, cap: int, x64: bool) -> Scene:
-    del x64  # part of the cache key only: put_model's dtype follows the x64 mode in force
+    del x64  # part of the cache key only (_x64)
     m = contact_capped_model(scene.path.read_text(), cap)
     return dataclasses.replace(scene, mj_model=m, mjx_model=mjx.put_model(m))
