@@ -16,7 +16,8 @@
 # .cache/xla here): a stage run again on the same machine skips the compiles it finished.
 # Extra flags: PHYS_ARGS (e.g. "--stage-barriers --max-contact-points 32"), PHYS_STEPS (timed scan
 # length, default 25), PHYS_SCENES (default the 12 task scenes), ENV_ARGS (bench_env.py flags,
-# e.g. "--stage-barriers"), FLAGS_ARGS (diag_xla_flags.py flags, e.g. "--scene Jaco_Door").
+# e.g. "--stage-barriers"), FUSION_ARGS (diag_step_fusion.py flags in place of the default
+# "--batches 16384 4096 1024 --variants staged fused --repeats 3"), FLAGS_ARGS (diag_xla_flags.py flags, e.g. "--scene Jaco_Door").
 # A stage killed at its limit keeps what it wrote (bench_physics writes after every scene).
 # Tracing and compiling take most of a stage's time (BENCHMARKS.md): give physics and env >= 540 s.
 # Results land in OUTDIR (default benchmarks/results/gpu_<UTC date>), with one log per stage.
@@ -55,7 +56,7 @@ for s in $STAGES; do
                  --ppo.unroll-length 16 --ppo.num-timesteps 400000000 --ppo.lr-schedule constant \
                  --env.episode-length 200 ;;
     fusion)  run fusion "${T_FUSION:-500}" $PY benchmarks/diag_step_fusion.py --scene Jaco_Door \
-                 --batches 16384 4096 1024 --variants staged fused --repeats 3 \
+                 ${FUSION_ARGS:---batches 16384 4096 1024 --variants staged fused --repeats 3} \
                  --out "$OUT_DIR/step_fusion.json" ;;
     flags)   run flags "${T_FLAGS:-570}" $PY benchmarks/diag_xla_flags.py ${FLAGS_ARGS:-} --out "$OUT_DIR/xla_flags" ;;
     *) echo "unknown stage '$s'; valid: physics env train eval lift flags fusion" >&2; exit 2 ;;
