@@ -42,6 +42,7 @@ class BenchConfig:
     workers: int = 0  # > 0: trace and compile each scene in its own process (compile_procs)
     stage_barriers: bool = False  # controllers.staged_step instead of mjx.step
     max_contact_points: int | None = None  # scenes.with_contact_cap
+    stock_solver: bool = False  # MJX's own elliptic-cone Hessian (mjx_solver.stock_step)
     max_run_s: float = 20.0  # a slower warm-up rollout is the measurement (time_mjx)
 
 
@@ -73,6 +74,9 @@ def _parse(argv) -> BenchConfig:
                         "optimization barriers) instead of mjx.step")
     p.add_argument("--max-contact-points", type=int, default=None,
                    help="MJX's contact cap per world (scenes.with_contact_cap; default: none)")
+    p.add_argument("--stock-solver", action="store_true",
+                   help="MJX's own Newton Hessian for the elliptic cone (a dense nefc x nefc "
+                        "matrix) instead of manimorph_jax.mjx_solver's: the baseline")
     p.add_argument("--max-run-s", type=float, default=20.0,
                    help="a warm-up rollout slower than this is the measurement (no second run)")
     a = p.parse_args(argv)
@@ -82,11 +86,14 @@ def _parse(argv) -> BenchConfig:
         len(a.scenes) or 12)
     if workers < 0:
         p.error(f"--workers must be >= 0, got {workers}")
+    if a.stock_solver and a.stage_barriers:
+        p.error("--stock-solver and --stage-barriers: choose one")
     return BenchConfig(scenes=tuple(a.scenes), batches=tuple(a.batches), steps=a.steps,
                        c_steps=a.c_steps, out=a.out, seed=a.seed, iterations=a.iterations,
                        ls_iterations=a.ls_iterations, compile_threads=a.compile_threads,
                        workers=workers, stage_barriers=a.stage_barriers,
-                       max_contact_points=a.max_contact_points, max_run_s=a.max_run_s)
+                       max_contact_points=a.max_contact_points, max_run_s=a.max_run_s,
+                       stock_solver=a.stock_solver)
 
 
 def _scene(name: str):
@@ -118,7 +125,7 @@ def bench_c(scene, steps: int) -> float:
 
 def mjx_programs(scene, batch: int, steps: int, seed: int, iterations: int | None = None,
                  ls_iterations: int | None = None, stage_barriers: bool = False,
-                 max_contact_points: int | None = None):
+                 max_contact_points: int | None = None, stock_solver: bool = False):
     """Jitted init(key) -> data and rollout(data) -> data for `batch` worlds, with their
     arguments: ((init, (key,)), (rollout, (abstract data,))).
 
@@ -134,7 +141,7 @@ def mjx_programs(scene, batch: int, steps: int, seed: int, iterations: int | Non
     from manimorph_jax.env import with_solver_caps
     from manimorph_jax.scenes import with_contact_cap
 
-    step = step_fn(stage_barriers)
+    step = step_fn(stage_barriers, stock_solver)
     scene = with_contact_cap(scene, max_contact_points)
     m, sp = scene.mj_model, scene.spec
     mx = with_solver_caps(scene.mjx_model, iterations, ls_iterations)
@@ -171,12 +178,14 @@ def mjx_programs(scene, batch: int, steps: int, seed: int, iterations: int | Non
 
 def scene_programs(scene: str, batches: list[int], steps: int, seed: int,
                    iterations: int | None, ls_iterations: int | None,
-                   stage_barriers: bool = False, max_contact_points: int | None = None) -> dict:
+                   stage_barriers: bool = False, max_contact_points: int | None = None,
+                   stock_solver: bool = False) -> dict:
     """Builder for compile_procs: {(scene, batch, "init" | "run"): (jitted, args)}."""
     obj, out = _scene(scene), {}
     for b in batches:
         out[scene, b, "init"], out[scene, b, "run"] = mjx_programs(
-            obj, b, steps, seed, iterations, ls_iterations, stage_barriers, max_contact_points)
+            obj, b, steps, seed, iterations, ls_iterations, stage_barriers, max_contact_points,
+            stock_solver)
     return out
 
 
@@ -213,10 +222,13 @@ def _markdown(rows: list[dict], meta: dict) -> str:
              f"{meta['steps']}; command: `{meta['command']}`",
              (f"Scenes traced in {meta['workers']} processes at once and compiled here, "
               if meta.get("workers") else "All programs ")
-             + f"compiled in {meta.get('compile_wall_s', float('nan')):.0f} s wall, "
-             f"{meta.get('compile_threads', 1)} at a time (a cell's compile time is its own, "
+             + (f"compiled in {meta['compile_wall_s']:.0f} s wall, " if "compile_wall_s" in meta
+                else "compiling (not all compiled when this was written), ")
+             + f"{meta.get('compile_threads', 1)} at a time (a cell's compile time is its own, "
              "inflated when compiles share the CPUs; `w`: timed on the warm-up rollout, which "
-             "took longer than --max-run-s).", "", head,
+             "took longer than --max-run-s)."
+             + (" MJX's own elliptic-cone Hessian (--stock-solver)." if meta.get("stock_solver")
+                else ""), "", head,
              "|" + "---|" * (3 + len(batches))]
     for r in rows:
         cells = [r["scene"], str(r["pairs"]), f"{r['c_steps_per_s']:.0f}"]
@@ -256,7 +268,7 @@ def main(argv: list[str] | None = None) -> int:
             "jax": jax.__version__, "batches": list(cfg.batches), "steps": cfg.steps,
             "c_steps": cfg.c_steps, "iterations": cfg.iterations,
             "ls_iterations": cfg.ls_iterations, "stage_barriers": cfg.stage_barriers,
-            "max_contact_points": cfg.max_contact_points,
+            "max_contact_points": cfg.max_contact_points, "stock_solver": cfg.stock_solver,
             "command": " ".join([sys.executable] + sys.argv)}
     rows = []
     scene_objs = {name: _scene(name) for name in names}
@@ -296,7 +308,8 @@ def main(argv: list[str] | None = None) -> int:
         jobs = [{"scene": n, "batches": list(cfg.batches), "steps": cfg.steps, "seed": cfg.seed,
                  "iterations": cfg.iterations, "ls_iterations": cfg.ls_iterations,
                  "stage_barriers": cfg.stage_barriers,
-                 "max_contact_points": cfg.max_contact_points} for n in names]
+                 "max_contact_points": cfg.max_contact_points,
+                 "stock_solver": cfg.stock_solver} for n in names]
         compile_s: dict = {}
         print(f"tracing and compiling {len(jobs)} scenes in {cfg.workers} processes",
               file=sys.stderr, flush=True)
@@ -318,7 +331,7 @@ def main(argv: list[str] | None = None) -> int:
             for b in cfg.batches:
                 progs = mjx_programs(scene, b, cfg.steps, cfg.seed, cfg.iterations,
                                      cfg.ls_iterations, cfg.stage_barriers,
-                                     cfg.max_contact_points)
+                                     cfg.max_contact_points, cfg.stock_solver)
                 for part, (fn, args) in zip(("init", "run"), progs):
                     lowered[name, b, part] = fn.lower(*args)
         meta["lower_s"] = time.perf_counter() - t

@@ -1,17 +1,22 @@
 """Is a batched mjx.step slower as one fused program than as its stages? Fused vs staged steps.
 
     python benchmarks/diag_step_fusion.py --scene Jaco_Door --batches 1024 4096 16384 \
-        [--variants fused staged] [--repeats 3] [--profile DIR] [--out FILE]
+        [--variants fused staged stock] [--repeats 3] [--profile DIR] [--out FILE]
 
 Session 7 (H200) measured Jaco_Door at 16384 worlds: the stages of mjx.step jitted and vmapped
 one at a time (benchmarks/diag_mjx_stages.py) took about 145 ms together, the whole vmapped
 mjx.step 7045 ms; and bench_physics's Door scenes ran 10-30x slower at 1024 and 16384 worlds than
 at 4096. This script times one vmapped step per variant and batch, from the same state:
-  fused        mjx.step as MJX has it (one program, XLA fuses across stages);
+  fused        mjx.step (one program, XLA fuses across stages; with mjx_solver's Hessian);
   staged       controllers.staged_step: the same calls in the same order with
                jax.lax.optimization_barrier between position, velocity, actuation+acceleration,
                solver and integration, so no fusion crosses a stage (what the envs run with
-               `EnvConfig.stage_barriers`).
+               `EnvConfig.stage_barriers`);
+  stock        mjx.step with MJX's own Newton Hessian for the elliptic cone (a dense
+               [nefc, nefc] matrix per world; manimorph_jax.mjx_solver replaces it in the other
+               two variants).
+Session 8 (H100): fused and staged took the same 7.6 s per step at 16384 worlds, with 13,402 MiB
+of temporaries: the elliptic-cone Hessian's [nefc, nefc] matrix (mjx_solver's docstring).
 Each row: compile seconds, XLA's temp buffer size (memory_analysis), median ms per step and
 physics steps/s (timed on the first variant's state after `--check-steps` steps from the
 keyframe with small random joint velocities), and the largest difference in qpos/qvel from the
@@ -35,7 +40,7 @@ def stamp(*msg) -> None:
     print(f"[{time.perf_counter() - T0:6.1f} s]", *msg, flush=True)
 
 
-VARIANTS = ("fused", "staged")
+VARIANTS = ("fused", "staged", "stock")
 
 
 def main(argv=None) -> int:
@@ -80,7 +85,7 @@ def main(argv=None) -> int:
         db = jax.jit(jax.vmap(lambda v: d0.replace(qvel=v)))(qv)
         ref = timed_on = None
         for name in args.variants:
-            fn = step_fn(name == "staged")
+            fn = step_fn(name == "staged", name == "stock")
             t = time.perf_counter()
             c = jax.jit(jax.vmap(lambda d, fn=fn: fn(mx, d))).lower(db).compile()
             compile_s = time.perf_counter() - t

@@ -10,14 +10,15 @@
 #   eval     bench_eval.py, multi_osc, 1000 episodes per scene of 100 steps              (T_EVAL=300)
 #   lift     sawyer_lift_osc training with --run.time-limit-s $LIFT_S (default 420)      (T_LIFT=560)
 #   flags    diag_xla_flags.py: XLA flag variants vs compile time and speed (not in the default set) (T_FLAGS=570)
-#   fusion   diag_step_fusion.py: Jaco_Door's fused mjx.step vs its stages behind optimization
-#            barriers, at 16384/4096/1024 worlds (not in the default set)                  (T_FUSION=500)
+#   fusion   diag_step_fusion.py: Jaco_Door's mjx.step with MJX's own elliptic-cone Hessian
+#            (stock) vs mjx_solver's (fused), at 16384/4096/1024 worlds (not in the default set)
+#                                                                                          (T_FUSION=500)
 # Compiled programs go to JAX's persistent cache (JAX_COMPILATION_CACHE_DIR, default
 # .cache/xla here): a stage run again on the same machine skips the compiles it finished.
 # Extra flags: PHYS_ARGS (e.g. "--stage-barriers --max-contact-points 32"), PHYS_STEPS (timed scan
 # length, default 25), PHYS_SCENES (default the 12 task scenes), ENV_ARGS (bench_env.py flags,
 # e.g. "--stage-barriers"), FUSION_ARGS (diag_step_fusion.py flags in place of the default
-# "--batches 16384 4096 1024 --variants staged fused --repeats 3"), FLAGS_ARGS (diag_xla_flags.py flags, e.g. "--scene Jaco_Door").
+# "--batches 16384 4096 1024 --variants stock fused --check-steps 2 --repeats 3"), FLAGS_ARGS (diag_xla_flags.py flags, e.g. "--scene Jaco_Door").
 # A stage killed at its limit keeps what it wrote (bench_physics writes after every scene).
 # Tracing and compiling take most of a stage's time (BENCHMARKS.md): give physics and env >= 540 s.
 # Results land in OUTDIR (default benchmarks/results/gpu_<UTC date>), with one log per stage.
@@ -56,7 +57,7 @@ for s in $STAGES; do
                  --ppo.unroll-length 16 --ppo.num-timesteps 400000000 --ppo.lr-schedule constant \
                  --env.episode-length 200 ;;
     fusion)  run fusion "${T_FUSION:-500}" $PY benchmarks/diag_step_fusion.py --scene Jaco_Door \
-                 ${FUSION_ARGS:---batches 16384 4096 1024 --variants staged fused --repeats 3} \
+                 ${FUSION_ARGS:---batches 16384 4096 1024 --variants stock fused --check-steps 2 --repeats 3} \
                  --out "$OUT_DIR/step_fusion.json" ;;
     flags)   run flags "${T_FLAGS:-570}" $PY benchmarks/diag_xla_flags.py ${FLAGS_ARGS:-} --out "$OUT_DIR/xla_flags" ;;
     *) echo "unknown stage '$s'; valid: physics env train eval lift flags fusion" >&2; exit 2 ;;

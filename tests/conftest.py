@@ -62,6 +62,7 @@ FILE_SECONDS = {
     "test_controllers.py": 26,
     "test_robosuite_adapter.py": 25,  # after test_export's Sawyer export (45 s without it)
     "test_physics_options.py": 55,
+    "test_mjx_solver.py": 45,
     "test_graph.py": 5,
     "test_compile_procs.py": 4,
     "test_render.py": 2,

@@ -644,9 +644,17 @@ def staged_step(m: mjx.Model, d: mjx.Data, barriers: bool = True) -> mjx.Data:
     return _solve_and_integrate(m, d, cut)
 
 
-def step_fn(stage_barriers: bool) -> Callable[[mjx.Model, mjx.Data], mjx.Data]:
+def step_fn(stage_barriers: bool, stock_solver: bool = False
+            ) -> Callable[[mjx.Model, mjx.Data], mjx.Data]:
     """The physics step without a controller: `staged_step` with stage barriers, else mjx.step
-    (the benchmarks' baseline for `EnvConfig.stage_barriers`)."""
+    (the benchmarks' baseline for `EnvConfig.stage_barriers`); `stock_solver`: mjx.step with
+    MJX's own elliptic-cone Hessian (mjx_solver.stock_step, the baseline of mjx_solver)."""
+    if stock_solver:
+        if stage_barriers:
+            raise ValueError("stage_barriers and stock_solver: choose one")
+        from manimorph_jax import mjx_solver
+
+        return mjx_solver.stock_step
     return staged_step if stage_barriers else mjx.step
 
 

@@ -24,7 +24,12 @@ import mujoco
 import numpy as np
 from mujoco import mjx
 
+from manimorph_jax import mjx_solver
 from manimorph_jax.layout import ROBOTS, TASKS
+
+# Every scene has the elliptic cone: MJX's Newton Hessian for it without a dense
+# [nefc, nefc] matrix (mjx_solver; 7.6 s per step of Jaco_Door at 16384 worlds on an H100).
+mjx_solver.install()
 
 ASSETS_DIR = pathlib.Path(__file__).resolve().parents[2] / "assets"
 """Default asset folder: the repository's assets/ (made by `make assets`)."""

@@ -1,0 +1,106 @@
+"""MJX's Newton step for elliptic friction cones, without its dense nefc x nefc matrix.
+
+Every exported scene has robosuite's options: the Newton solver with the elliptic cone. For
+that cone, MJX 3.17's `solver._update_gradient` builds the constraint Hessian as
+`efc_J.T @ cm @ efc_J`, where `cm` is a dense `[nefc, nefc]` matrix: `diag(efc_D * active)` with
+each contact's cone Hessian added as a block, one dynamic-update-slice per contact, in every
+Newton iteration. Jaco_Door has 452 constraint rows and 140 contacts: the matrix is 0.8 MB per
+world (at 16384 worlds 12,770 MiB, of the step's 13,402 MiB of XLA temporaries), and its 140
+block updates run in every solver iteration. On an H100 (session 8) the whole step took 7.6 s
+at 16384 worlds, about 0.9 s per Newton iteration (1.27 s with one iteration). The diagnosis
+is from these figures, not yet from a GPU run of this module.
+
+The Hessian is the same sum written without the matrix:
+
+    H = M + J^T diag(D * active) J + sum_c J_c^T H_c J_c
+
+where `J_c` are contact c's `dim` rows of `efc_J` (static addresses: MJX's contact dim and
+efc_address are numpy) and `H_c` its cone Hessian (`ctx.h`, already computed by
+`_update_constraint`). That is [nv, nv] work per contact instead of [nefc, nefc].
+
+`install()` puts this function in place of `mujoco.mjx._src.solver._update_gradient` (the solver
+looks it up by name at trace time, so programs traced afterwards use it); every other solver and
+cone goes on to MJX's own function. `manimorph_jax.scenes` installs it on import;
+`stock_solver()` is a context manager that traces with MJX's own function again, and
+`stock_step` is mjx.step traced that way (benchmarks compare the two in one run, tests check
+they agree). The sum is reordered, so results agree to
+float rounding, not bit for bit.
+"""
+
+from __future__ import annotations
+
+import contextlib
+from collections.abc import Iterator
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+from mujoco.mjx._src import solver as _mjx_solver
+from mujoco.mjx._src import support as _mjx_support
+from mujoco.mjx._src.types import ConeType, SolverType
+
+_STOCK = _mjx_solver._update_gradient
+
+
+def update_gradient(m, d, ctx):
+    """Drop-in for MJX's `solver._update_gradient`: grad and Mgrad (= H^-1 grad) for the step.
+
+    Args:
+      m: mjx.Model (JAX implementation).
+      d: mjx.Data with the constraint rows of this step (efc_J [nefc, nv], efc_D [nefc]).
+      ctx: MJX's solver Context after `_update_constraint` (active [nefc], h [ncone, 6, 6]).
+
+    Returns:
+      ctx with grad [nv] and Mgrad [nv].
+    """
+    impl = d._impl
+    dim = np.asarray(impl.contact.dim)
+    addr = np.asarray(impl.contact.efc_address)
+    cone = dim > 1
+    if m.opt.solver != SolverType.NEWTON or m.opt.cone != ConeType.ELLIPTIC or (addr[cone] < 0).any():
+        return _STOCK(m, d, ctx)
+    grad = ctx.Ma - d.qfrc_smooth - ctx.qfrc_constraint
+    jac = impl.efc_J
+    h = (jac.T * (impl.efc_D * ctx.active)) @ jac
+    dim_c, addr_c = dim[cone], addr[cone]
+    for c in np.unique(dim_c):
+        k = np.flatnonzero(dim_c == c)
+        rows = addr_c[k][:, None] + np.arange(c)  # [K, c], static
+        jc = jac[rows]  # [K, c, nv]
+        h = h + jnp.einsum("kai,kab,kbj->ij", jc, ctx.h[k, :c, :c], jc)
+    h = _mjx_support.full_m(m, d) + h
+    h = 0.5 * (h + h.T)  # as MJX: symmetric before the Cholesky factorisation
+    mgrad = jax.scipy.linalg.cho_solve(jax.scipy.linalg.cho_factor(h), grad)
+    return ctx.replace(grad=grad, Mgrad=mgrad)
+
+
+def install() -> None:
+    """Use `update_gradient` in MJX's solver for programs traced from now on (idempotent)."""
+    _mjx_solver._update_gradient = update_gradient
+
+
+def installed() -> bool:
+    """Whether MJX's solver uses `update_gradient` now."""
+    return _mjx_solver._update_gradient is update_gradient
+
+
+def stock_step(m, d):
+    """mjx.step traced with MJX's own `_update_gradient` (the same-run baseline of benchmarks)."""
+    from mujoco import mjx
+
+    with stock_solver():
+        return mjx.step(m, d)
+
+
+@contextlib.contextmanager
+def stock_solver(stock: bool = True) -> Iterator[None]:
+    """Trace with MJX's own `_update_gradient` inside the block (no-op if `stock` is False)."""
+    if not stock:
+        yield
+        return
+    before = _mjx_solver._update_gradient
+    _mjx_solver._update_gradient = _STOCK
+    try:
+        yield
+    finally:
+        _mjx_solver._update_gradient = before
