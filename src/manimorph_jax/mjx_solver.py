@@ -23,8 +23,13 @@ looks it up by name at trace time, so programs traced afterwards use it); every 
 cone goes on to MJX's own function. `manimorph_jax.scenes` installs it on import;
 `stock_solver()` is a context manager that traces with MJX's own function again, and
 `stock_step` is mjx.step traced that way (benchmarks compare the two in one run, tests check
-they agree). The sum is reordered, so results agree to
-float rounding, not bit for bit.
+they agree). The sum is reordered, so results agree to float rounding, not bit for bit.
+On the 2-core CPU, Jaco_Door at 64 worlds: 717 -> 1,146 steps/s per step, XLA temporaries
+55.3 -> 11.2 MiB (BENCHMARKS.md, session 8).
+
+This uses MJX's private solver module (`Context`, `_update_gradient`, `support.full_m`), so it
+is tied to the pinned mujoco-mjx (pyproject: >= 3.17.0, < 3.18); tests/test_mjx_solver.py
+checks it against MJX's own function and fails if the solver's internals change.
 """
 
 from __future__ import annotations
