@@ -34,6 +34,8 @@ import mujoco
 import numpy as np
 from mujoco import mjx
 
+from manimorph_jax import mjx_solver
+
 OSC_OUTPUT_MAX = (0.05, 0.05, 0.05, 0.5, 0.5, 0.5)
 OSC_KP = 150.0
 OSC_DAMPING_RATIO = 1.0
@@ -652,8 +654,6 @@ def step_fn(stage_barriers: bool, stock_solver: bool = False
     if stock_solver:
         if stage_barriers:
             raise ValueError("stage_barriers and stock_solver: choose one")
-        from manimorph_jax import mjx_solver
-
         return mjx_solver.stock_step
     return staged_step if stage_barriers else mjx.step
 

@@ -40,6 +40,7 @@ from collections.abc import Iterator
 import jax
 import jax.numpy as jnp
 import numpy as np
+from mujoco import mjx
 from mujoco.mjx._src import solver as _mjx_solver
 from mujoco.mjx._src import support as _mjx_support
 from mujoco.mjx._src.types import ConeType, SolverType
@@ -91,18 +92,13 @@ def installed() -> bool:
 
 def stock_step(m, d):
     """mjx.step traced with MJX's own `_update_gradient` (the same-run baseline of benchmarks)."""
-    from mujoco import mjx
-
     with stock_solver():
         return mjx.step(m, d)
 
 
 @contextlib.contextmanager
-def stock_solver(stock: bool = True) -> Iterator[None]:
-    """Trace with MJX's own `_update_gradient` inside the block (no-op if `stock` is False)."""
-    if not stock:
-        yield
-        return
+def stock_solver() -> Iterator[None]:
+    """Trace with MJX's own `_update_gradient` inside the block."""
     before = _mjx_solver._update_gradient
     _mjx_solver._update_gradient = _STOCK
     try:
