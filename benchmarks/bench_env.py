@@ -87,7 +87,7 @@ def env_programs(me: menv.MultiEnv, steps: int, substeps: int, key) -> tuple[dic
 
 def group_programs(group: str, batch: int, steps: int, substeps: int, iterations, ls_iterations,
                    seed: int, stage_barriers: bool = False,
-                   max_contact_points: int | None = None) -> dict:
+                   max_contact_points: int | None = env_lib.CONTACT_CAP) -> dict:
     """compile_procs builder: one group's programs ((name, group) keys, abstract arguments):
       reset(key) -> raw group state;
       env(raw, key) -> (raw, mean rewards): `steps` env steps, random actions drawn inside;
@@ -190,9 +190,10 @@ def main(argv=None) -> int:
     p.add_argument("--stage-barriers", action="store_true",
                    help="optimization barriers between the physics stages, in the env's substep "
                         "and in the physics baseline (EnvConfig.stage_barriers)")
-    p.add_argument("--max-contact-points", type=int, default=None,
+    p.add_argument("--max-contact-points", type=env_lib.parse_cap, default=env_lib.CONTACT_CAP,
                    help="MJX's contact cap per world, env and physics baseline "
-                        "(EnvConfig.max_contact_points; default: none)")
+                        "(EnvConfig.max_contact_points; default: the envs' CONTACT_CAP; 'none': "
+                        "every slot)")
     p.add_argument("--out", default=str(RESULTS / "bench_env"), help="output path without suffix")
     p.add_argument("--workers", type=int, default=None,
                    help="trace each group in its own process, this many at once, and run the "
@@ -285,7 +286,7 @@ def _report(args, groups, describe, batch, t_build, env_res, phys, extra) -> int
         f"Command: `bench_env.py --batch {args.batch} --steps {args.steps} --groups {groups} "
         f"--substeps {args.substeps} --workers {args.workers}"
         + (" --stage-barriers" if args.stage_barriers else "")
-        + (f" --max-contact-points {args.max_contact_points}" if args.max_contact_points else "")
+        + f" --max-contact-points {args.max_contact_points or 'none'}"
         + "`\n\n" + "\n".join(md) + "\n")
     return 0
 

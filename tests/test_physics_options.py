@@ -119,3 +119,31 @@ def test_stage_barriers_override():
     with pytest.raises(config.ConfigError, match="max_contact_points"):
         config.apply_overrides(config.get_experiment("sawyer_lift_osc"),
                                ["--env.max-contact-points", "0"])
+
+
+def test_contact_cap_full_metric_and_the_envs_default_cap(worlds):
+    """Env.contact_cap_full: True only where the cap cut slots and every kept slot touches."""
+    import types
+
+    from mujoco.mjx._src import collision_driver
+
+    from manimorph_jax import env as env_lib
+    from manimorph_jax.tasks import make_task
+
+    mx, d = worlds
+    mc = mjx.put_model(scenes.contact_capped_model(XML, 4))
+    dc = jax.vmap(lambda v: mjx.make_data(mc).replace(qvel=v))(d.qvel)
+    full = jax.vmap(env_lib.Env.contact_cap_full, in_axes=(None, 0))
+    on, off = types.SimpleNamespace(capped=True), types.SimpleNamespace(capped=False)
+    assert full(on, _run(mjx.step, mc, dc, n=1)).tolist() == [True] * 3  # 4 box contacts, 4 slots
+    assert full(on, _run(mjx.step, mx, d, n=1)).tolist() == [False] * 3  # 4 of 8 slots touch
+    assert full(off, _run(mjx.step, mc, dc, n=1)).tolist() == [False] * 3
+    # The envs' default: a real scene with more slots than the cap is capped, a tiny one is not.
+    lift = scenes.load_scene("Sawyer", "lift")
+    assert scenes.contact_slots(lift.mj_model) == {3: 44}
+    e = env_lib.Env(lift, make_task("lift", lift))
+    assert e.capped and len(collision_driver.make_condim(e.mjx_model)) == env_lib.CONTACT_CAP
+    tiny = types.SimpleNamespace(mj_model=mujoco.MjModel.from_xml_string(XML), mjx_model=mx)
+    assert scenes.with_contact_cap(tiny, env_lib.CONTACT_CAP) is tiny
+    with pytest.raises(scenes.SceneError, match="exported scene file"):
+        scenes.with_contact_cap(tiny, 4)

@@ -53,7 +53,7 @@ def test_registry_has_every_named_experiment():
     assert _one_line(e.value) and "unknown experiment 'nope'" in str(e.value) and "smoke" in str(e.value)
 
 
-def test_solver_caps_default_to_the_envs():
+def test_solver_and_contact_caps_default_to_the_envs():
     from manimorph_jax import env
 
     cfg = config.get_experiment("multi_osc").env
@@ -61,6 +61,9 @@ def test_solver_caps_default_to_the_envs():
     assert (env.EnvConfig().solver_iterations, env.EnvConfig().ls_iterations) == env.SOLVER_CAPS
     scene = config.apply_overrides(config.get_experiment("multi_osc"), ["--env.solver-iterations", "none"])
     assert scene.env.solver_iterations is None
+    assert cfg.max_contact_points == env.EnvConfig().max_contact_points == env.CONTACT_CAP
+    uncapped = config.apply_overrides(config.get_experiment("multi_osc"), ["--env.max-contact-points", "none"])
+    assert uncapped.env.max_contact_points is None
 
 
 def test_overrides_map_onto_dataclasses():
@@ -180,6 +183,17 @@ def test_smoke_learns_and_writes_outputs(smoke_run):
     assert _one_line(str(e.value))
     with pytest.raises(checkpoint.CheckpointError, match="no policy file"):
         checkpoint.load_policy(run_dir / "nothing", state.normalizer)
+
+
+def test_progress_line_gives_the_episode_count_behind_the_success_rate():
+    from manimorph_jax.logging_utils import Progress, summarize
+
+    # 2 episodes ended in the window (worlds reset together end in waves): the rate says so.
+    acc = {"episodes": 2.0, "return_sum": 3.0, "success_sum": 1.0, "length_sum": 84.0,
+           "episodes/lift": 2.0, "success_sum/lift": 1.0}
+    line = Progress(100, 64).line(5, summarize(acc, 5))
+    assert "return 1.500" in line and "success 0.50 of 2 eps (lift 0.50)" in line, line
+    assert "success" not in Progress(100, 64).line(5, summarize({"episodes": 0.0}, 5))
 
 
 def test_resume_is_bit_identical(tmp_path, smoke_run):

@@ -75,8 +75,8 @@ class EnvConfig:
         manimorph_jax.env.SOLVER_CAPS; none: the scenes' exported 50 / 50).
       stage_barriers: optimization barriers between the physics stages of each substep
         (manimorph_jax.env.EnvConfig.stage_barriers; off by default).
-      max_contact_points: MJX's contact cap per world (manimorph_jax.env.EnvConfig; none:
-        every contact slot, the default).
+      max_contact_points: MJX's contact cap per world (default 32, manimorph_jax.env.CONTACT_CAP;
+        none: every contact slot).
     """
 
     kind: str = "mjx"
@@ -86,7 +86,7 @@ class EnvConfig:
     solver_iterations: int | None = 8  # = manimorph_jax.env.SOLVER_CAPS (config stays jax-free)
     ls_iterations: int | None = 8
     stage_barriers: bool = False
-    max_contact_points: int | None = None
+    max_contact_points: int | None = 32  # = manimorph_jax.env.CONTACT_CAP
 
     def __post_init__(self):
         if self.kind not in ENV_KINDS:

@@ -42,6 +42,20 @@ already differs (lift 10 steps earlier, returns 40 % lower).
 """
 
 
+CONTACT_CAP = 32
+"""Default contact cap of the envs (EnvConfig.max_contact_points; scenes.with_contact_cap).
+
+MJX gives every contact each geom pair could make a constraint-row slot, touching or not
+(Lift 44-64, Door 96-140, Wipe 32-41 slots), and the solver pays for every slot. With the cap,
+MJX keeps the `CONTACT_CAP` most penetrating contacts: physics is unchanged while no more touch
+at once. The most seen touching at once: 20 (MJX, Sawyer's scripted Lift grasp), 16 (Door
+handle pressed); C MuJoCo's grasp 14-25 (BENCHMARKS.md, session 7). H100, 16384 worlds
+(session 9): Jaco_Door 432k physics steps/s without a cap, 919k at 32, 1.07M at 24; Jaco_Lift
+743k without, 1.07M at 24. A world whose contacts fill every slot is counted by the metric
+"env/contact_cap_full" (the cap may then have dropped a contact).
+"""
+
+
 @dataclasses.dataclass(frozen=True, kw_only=True)
 class EnvConfig:
     """Env settings.
@@ -68,7 +82,7 @@ class EnvConfig:
       max_contact_points: MJX's contact cap (scenes.with_contact_cap): at most this many
         contacts per world, the most penetrating, instead of a slot for every contact each
         geom pair could make (Lift 44-64, Door 96-140, Wipe 32-41 slots, 3 constraint rows
-        each). None (default): no cap, every slot.
+        each). Default CONTACT_CAP (32); None: no cap, every slot.
     """
 
     control: str = "osc"
@@ -79,7 +93,7 @@ class EnvConfig:
     solver_iterations: int | None = SOLVER_CAPS[0]
     ls_iterations: int | None = SOLVER_CAPS[1]
     stage_barriers: bool = False
-    max_contact_points: int | None = None
+    max_contact_points: int | None = CONTACT_CAP
 
     def __post_init__(self):
         if self.control not in ctl.CONTROLS:
@@ -104,7 +118,8 @@ class State:
       reward: [] float32.
       done: [] bool, termination (no bootstrap).
       truncation: [] bool, horizon reached (bootstrap from info["final_obs"]).
-      metrics: "reward/<term>" raw task terms, "env/success", "env/nan_reset".
+      metrics: "reward/<term>" raw task terms, "env/success", "env/nan_reset",
+        "env/contact_cap_full" (Env.contact_cap_full, after the step's last substep).
       info: "steps" [] int32 steps in the current episode, "key" PRNG key for the next reset,
         "tstate" task state, "ctrl" controllers.ControllerState, "final_obs" Obs before an
         auto-reset (equals obs otherwise), "episode_return" [] running return, "model" the
@@ -154,8 +169,11 @@ class Env:
         self._init_qpos = init_qpos
         from manimorph_jax.scenes import with_contact_cap  # None: the scene itself, any kind
 
-        self.mjx_model = with_solver_caps(with_contact_cap(scene, cfg.max_contact_points).mjx_model,
-                                          cfg.solver_iterations, cfg.ls_iterations)
+        capped = with_contact_cap(scene, cfg.max_contact_points)
+        # True where the cap cut slots (a scene with no more slots than the cap is left as is).
+        self.capped = capped is not scene
+        self.mjx_model = with_solver_caps(capped.mjx_model, cfg.solver_iterations,
+                                          cfg.ls_iterations)
         self.model_fields: tuple[str, ...] = (
             tuple(getattr(task, "model_fields", ())) if cfg.randomize_model else ())
         obj_ctx = task.object_context(scene)
@@ -222,11 +240,20 @@ class Env:
             robot_id=jnp.asarray(self.robot_id, jnp.int32),
         )
 
-    def _metrics(self, terms, success, nan) -> dict[str, jax.Array]:
+    def _metrics(self, terms, success, nan, cap_full=False) -> dict[str, jax.Array]:
         out = {f"reward/{k}": jnp.asarray(v, jnp.float32) for k, v in terms.items()}
         out["env/success"] = jnp.asarray(success, jnp.float32)
         out["env/nan_reset"] = jnp.asarray(nan, jnp.float32)
+        out["env/contact_cap_full"] = jnp.asarray(cap_full, jnp.float32)
         return out
+
+    def contact_cap_full(self, d: mjx.Data) -> jax.Array:
+        """[] bool: the contact cap is on and every one of its slots holds a touching contact
+        (dist below the margin), so a contact may have been dropped (CONTACT_CAP)."""
+        if not self.capped:
+            return jnp.zeros((), bool)
+        c = d._impl.contact
+        return jnp.all(c.dist < c.includemargin)
 
     # ------------------------------------------------------------------ reset / step
     def reset(self, key: jax.Array) -> State:
@@ -318,17 +345,18 @@ class Env:
             reward=reward,
             done=terminated,
             truncation=truncation,
-            metrics=self._metrics(terms, success, nan),
+            metrics=self._metrics(terms, success, nan, self.contact_cap_full(d)),
             info=info,
         )
 
 
 def parse_cap(text: str) -> int | None:
-    """A solver cap given on a command line: an integer >= 1, or "scene" (the scene's own, 50)."""
+    """A solver or contact cap given on a command line: an integer >= 1, or "scene"/"none"
+    (the scene's own: 50 solver iterations, every contact slot)."""
     if text.lower() in ("scene", "none"):
         return None
     if not text.isdigit() or int(text) < 1:
-        raise ValueError(f"bad solver cap {text!r}: expected an integer >= 1 or 'scene'")
+        raise ValueError(f"bad cap {text!r}: expected an integer >= 1, 'scene' or 'none'")
     return int(text)
 
 

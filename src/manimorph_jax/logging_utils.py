@@ -117,7 +117,8 @@ class MetricsLogger:
 
 
 class Progress:
-    """One progress line per logged iteration: steps, env steps/s, return, success rates."""
+    """One progress line per logged iteration: steps, env steps/s, return, success rates (with the
+    number of episodes they average: worlds reset together end their episodes in waves)."""
 
     def __init__(self, total_iterations: int, steps_per_iteration: int, start_iteration: int = 0,
                  stream=sys.stdout):
@@ -145,7 +146,9 @@ class Progress:
                 for t in layout.TASKS
                 if f"train/success/{t}" in metrics
             )
-            parts.append(f"success {metrics['train/success']:.2f} ({per_task})")
+            n = metrics.get("train/episodes")
+            of = f" of {n:,.0f} eps" if n is not None else ""  # waves: few episodes end at once
+            parts.append(f"success {metrics['train/success']:.2f}{of} ({per_task})")
         if "loss/total" in metrics:
             parts.append(f"loss {metrics['loss/total']:.3f}")
         parts.append(f"{now - self.t0:.0f}s")

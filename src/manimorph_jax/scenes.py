@@ -23,6 +23,7 @@ import jax
 import mujoco
 import numpy as np
 from mujoco import mjx
+from mujoco.mjx._src import collision_driver
 
 from manimorph_jax import mjx_solver
 from manimorph_jax.layout import ROBOTS, TASKS
@@ -376,13 +377,27 @@ def with_contact_cap(scene: Scene, max_contact_points: int | None) -> Scene:
     MJX reads the cap from the model's custom numeric "max_contact_points" (C MuJoCo ignores
     it); the model is otherwise the exported one, field for field. Physics is unchanged as long
     as no more than the cap of contacts are within reach at once; above it the shallowest are
-    dropped. None returns the scene itself.
+    dropped. None, or a cap no condim group's slots exceed (contact_slots), returns the scene
+    itself. `scene` is a Scene, or any object with `mj_model` and `mjx_model` that needs no cap.
     """
     if max_contact_points is None:
         return scene
     if max_contact_points < 1:
         raise SceneError(f"max_contact_points must be >= 1 (or None), got {max_contact_points}")
+    slots = contact_slots(scene.mj_model)
+    if not slots or max(slots.values()) <= max_contact_points:
+        return scene
+    if not isinstance(scene, Scene):
+        raise SceneError(f"a contact cap of {max_contact_points} needs an exported scene file "
+                         f"(this model has {max(slots.values())} contact slots); pass "
+                         "max_contact_points=None")
     return _capped(scene, int(max_contact_points), _x64())
+
+
+def contact_slots(m: mujoco.MjModel) -> dict[int, int]:
+    """condim -> the contact slots MJX gives the model's geom pairs (no cap applied)."""
+    dims = collision_driver.make_condim(m)  # MJX's own count (the pinned mujoco-mjx)
+    return {int(c): int((dims == c).sum()) for c in np.unique(dims)}
 
 
 def contact_capped_model(xml: str, max_contact_points: int) -> mujoco.MjModel:
