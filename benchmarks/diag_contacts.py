@@ -12,6 +12,8 @@ below `--near` (about to be). MJX gives every contact each geom pair could make 
 scene's slot count is printed); `EnvConfig.max_contact_points` keeps only the deepest N, which
 changes nothing while no more than N are in contact. The counts are of the last substep of each
 control step. Prints per-world maxima and the episode's success rate (Lift: the grasp happened).
+The env has no contact cap here unless `--max-contact-points N` is given (the envs' default is
+env.CONTACT_CAP), so the counts are not limited by one.
 """
 
 from __future__ import annotations
@@ -30,6 +32,8 @@ def main(argv=None) -> int:
     p.add_argument("--steps", type=int, default=80)
     p.add_argument("--near", type=float, default=0.005, help="'near' distance (m)")
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--max-contact-points", type=int, default=None,
+                   help="contact cap (default: none, every slot, so the counts are not capped)")
     p.add_argument("--out", default=None, help="JSON results file")
     args = p.parse_args(argv)
     robot, _, task = args.scene.partition("_")
@@ -48,7 +52,8 @@ def main(argv=None) -> int:
     from manimorph_jax import scripted
     from manimorph_jax.layout import A_SLOT, N_MAX
 
-    env = env_lib.make_env(robot, task, env_lib.EnvConfig(control="osc"))
+    env = env_lib.make_env(robot, task, env_lib.EnvConfig(
+        control="osc", max_contact_points=args.max_contact_points))
     key = jax.random.PRNGKey(args.seed)
     params = scripted.LiftParams()
 
@@ -78,7 +83,9 @@ def main(argv=None) -> int:
            "max_touching_per_world": touching.max(0).tolist(),
            "max_near_per_world": near.max(0).tolist(),
            "max_touching": int(touching.max()), "max_near": int(near.max()),
-           "success_any_step_per_world": success.max(0).tolist(), "wall_s_with_compile": wall}
+           "success_any_step_per_world": success.max(0).tolist(),
+           "max_contact_points": args.max_contact_points,
+           "wall_s_with_compile": wall}
     print(json.dumps(res))
     if args.out:
         with open(args.out, "w") as f:
