@@ -4,11 +4,12 @@
 #   bash benchmarks/gpu_suite.sh [OUTDIR] [STAGE ...]      (DRY=1 prints the commands only)
 #
 # Stages (default: all, in this order), each under its own time limit (seconds, env vars):
-#   physics  bench_physics.py, all 12 task scenes at 1024/4096/16384 worlds, default caps (T_PHYS=900)
+#   physics  bench_physics.py, all 12 task scenes at 1024/4096/16384 worlds, solver caps 8 / 8, no
+#            contact cap (the envs' 32: PHYS_ARGS="--max-contact-points 32")        (T_PHYS=900)
 #   env      bench_env.py, 12 groups (multi_osc), 8192 worlds                             (T_ENV=240)
 #   train    bench_train.py, multi_osc at 8192 worlds, 2 timed iterations                 (T_TRAIN=360)
 #   eval     bench_eval.py, multi_osc, 1000 episodes per scene of 100 steps              (T_EVAL=300)
-#   lift     sawyer_lift_osc training with --run.time-limit-s $LIFT_S (default 420)      (T_LIFT=560)
+#   lift     sawyer_lift_osc training with --run.time-limit-s $LIFT_S (default 440)      (T_LIFT=560)
 #   flags    diag_xla_flags.py: XLA flag variants vs compile time and speed (not in the default set) (T_FLAGS=570)
 #   fusion   diag_step_fusion.py: Jaco_Door's mjx.step with MJX's own elliptic-cone Hessian
 #            (stock) vs mjx_solver's (fused), at 16384/4096/1024 worlds (not in the default set)
@@ -52,7 +53,7 @@ for s in $STAGES; do
     eval)    run eval "${T_EVAL:-300}" $PY benchmarks/bench_eval.py --exp multi_osc --episodes 1000 \
                  --episode-length 100 --out "$OUT_DIR/bench_eval" ;;
     lift)    run lift "${T_LIFT:-560}" $PY -m manimorph_jax.train --exp sawyer_lift_osc --name gpu_suite \
-                 --run.out-dir "$OUT_DIR/runs" --run.tensorboard false --run.time-limit-s "${LIFT_S:-420}" \
+                 --run.out-dir "$OUT_DIR/runs" --run.tensorboard false --run.time-limit-s "${LIFT_S:-440}" \
                  --run.eval-episodes 64 --run.log-every 5 --run.checkpoint-every 20 --ppo.num-envs 4096 \
                  --ppo.unroll-length 16 --ppo.num-timesteps 400000000 --ppo.lr-schedule constant \
                  --env.episode-length 200 ;;
