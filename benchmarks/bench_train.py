@@ -95,18 +95,26 @@ def main(argv=None) -> int:
     xla_env.configure()  # before jax starts its backends
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--exp", default="multi_osc")
-    p.add_argument("--num-envs", default="1024,4096", help="comma-separated world counts")
+    p.add_argument("--num-envs", default="1200,4800",
+                   help="comma-separated world counts (multiples of the experiment's groups)")
     p.add_argument("--iterations", type=int, default=5)
     p.add_argument("--out", default="bench_train")
     p.add_argument("--fused", action="store_true",
                    help="one program per iteration (default: per-group rollouts + update, "
                         "compiled at once)")
     args, overrides = p.parse_known_args(argv)
-    base = config.apply_overrides(config.get_experiment(args.exp), overrides)
-    base = config.apply_overrides(base, ["--run.eval-episodes", "0"])
+    try:
+        base = config.apply_overrides(config.get_experiment(args.exp), overrides)
+        base = config.apply_overrides(base, ["--run.eval-episodes", "0"])
+        counts = [int(x) for x in args.num_envs.split(",")]
+        for n in counts:  # every count checked before anything is built
+            config.apply_overrides(base, ["--ppo.num-envs", str(n)])
+    except (config.ConfigError, ValueError) as e:
+        print(f"bench_train: {e}", file=sys.stderr)
+        return 2
     device = jax.devices()[0]
     rows = []
-    for n in [int(x) for x in args.num_envs.split(",")]:
+    for n in counts:
         cfg = config.apply_overrides(base, ["--ppo.num-envs", str(n)])
         rows.append(bench(cfg, args.iterations, args.fused))
         r = rows[-1]

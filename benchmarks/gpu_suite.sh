@@ -7,7 +7,9 @@
 #   physics  bench_physics.py, all 12 task scenes at 1024/4096/16384 worlds, solver caps 8 / 8, no
 #            contact cap (the envs' 32: PHYS_ARGS="--max-contact-points 32")        (T_PHYS=900)
 #   env      bench_env.py, 12 groups (multi_osc), 8192 worlds                             (T_ENV=240)
-#   train    bench_train.py, multi_osc at 8192 worlds, 2 timed iterations                 (T_TRAIN=360)
+#   train    bench_train.py, multi_osc at 8196 worlds (12 x 683), 2 timed iterations      (T_TRAIN=360)
+#   trainphys bench_physics.py on the 12 scenes at 683 worlds (a group's share), the envs' contact
+#            cap, then physics_ratio.py: train's throughput / pure physics       (T_TRAINPHYS=540)
 #   eval     bench_eval.py, multi_osc, 1000 episodes per scene of 100 steps              (T_EVAL=300)
 #   lift     sawyer_lift_osc training with --run.time-limit-s $LIFT_S (default 440)      (T_LIFT=560)
 #   flags    diag_xla_flags.py: XLA flag variants vs compile time and speed (not in the default set) (T_FLAGS=570)
@@ -48,8 +50,14 @@ for s in $STAGES; do
                  --scenes ${PHYS_SCENES:-Jaco_Lift Jaco_Door Jaco_Wipe IIWA_Lift IIWA_Door IIWA_Wipe \
                  Kinova3_Lift Kinova3_Door Kinova3_Wipe Sawyer_Lift Sawyer_Door Sawyer_Wipe} ;;
     env)     run env "${T_ENV:-240}" $PY benchmarks/bench_env.py --batch 8192 --steps 20 ${ENV_ARGS:-} --out "$OUT_DIR/bench_env" ;;
-    train)   run train "${T_TRAIN:-360}" $PY benchmarks/bench_train.py --exp multi_osc --num-envs 8192 \
+    train)   run train "${T_TRAIN:-360}" $PY benchmarks/bench_train.py --exp multi_osc --num-envs 8196 \
                  --iterations 2 --out "$OUT_DIR/bench_train" ;;
+    trainphys) run trainphys "${T_TRAINPHYS:-540}" $PY benchmarks/bench_physics.py --batches 683 --steps 25 \
+                 --compile-threads 16 --max-contact-points 32 --c-steps 200 --out "$OUT_DIR/physics_groups" \
+                 --scenes Jaco_Lift Jaco_Door Jaco_Wipe IIWA_Lift IIWA_Door IIWA_Wipe \
+                 Kinova3_Lift Kinova3_Door Kinova3_Wipe Sawyer_Lift Sawyer_Door Sawyer_Wipe
+             [ -f "$OUT_DIR/bench_train.json" ] && $PY benchmarks/physics_ratio.py --train "$OUT_DIR/bench_train.json" \
+                 --physics "$OUT_DIR/physics_groups.json" --out "$OUT_DIR/train_ratio.json" | tee -a "$OUT_DIR/suite.log" ;;
     eval)    run eval "${T_EVAL:-300}" $PY benchmarks/bench_eval.py --exp multi_osc --episodes 1000 \
                  --episode-length 100 --out "$OUT_DIR/bench_eval" ;;
     lift)    run lift "${T_LIFT:-560}" $PY -m manimorph_jax.train --exp sawyer_lift_osc --name gpu_suite \
@@ -61,6 +69,6 @@ for s in $STAGES; do
                  ${FUSION_ARGS:---batches 16384 4096 1024 --variants stock fused --check-steps 2 --repeats 3} \
                  --out "$OUT_DIR/step_fusion.json" ;;
     flags)   run flags "${T_FLAGS:-570}" $PY benchmarks/diag_xla_flags.py ${FLAGS_ARGS:-} --out "$OUT_DIR/xla_flags" ;;
-    *) echo "unknown stage '$s'; valid: physics env train eval lift flags fusion" >&2; exit 2 ;;
+    *) echo "unknown stage '$s'; valid: physics env train trainphys eval lift flags fusion" >&2; exit 2 ;;
     esac
 done

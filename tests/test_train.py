@@ -324,3 +324,43 @@ def test_worker_traced_evaluation_matches_in_process():
     # The reset key reaches the workers' programs: another key gives other episodes.
     other = jax.device_get(remote(params, normalizer, jax.random.PRNGKey(5)))
     assert abs(other["eval/return"] - want["eval/return"]) > 1e-4 * abs(want["eval/return"])
+
+
+def _bench_module(name: str):
+    import importlib.util
+
+    path = Path(__file__).resolve().parents[1] / "benchmarks" / f"{name}.py"
+    spec = importlib.util.spec_from_file_location(name, path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_physics_ratio_against_hand_computed_bound(tmp_path, capsys):
+    ratio = _bench_module("physics_ratio")
+    # 2 groups x 100 worlds; physics 50k and 200k steps/s at 100 worlds, 25 substeps:
+    # 100 * 25 / 50e3 + 100 * 25 / 200e3 = 0.0625 s per env step of 200 worlds -> 3,200 env steps/s.
+    train = {"meta": {"groups": ["Sawyer_lift_osc", "IIWA_door_osc"]},
+             "rows": [{"num_envs": 200, "train_steps_per_s": 1600.0}]}
+    phys = {"meta": {"device": "test"}, "rows": [
+        {"scene": "Sawyer_Lift", "mjx": {"100": {"steps_per_s": 50e3}}},
+        {"scene": "IIWA_Door", "mjx": {"99": {"steps_per_s": 200e3}, "4096": {"steps_per_s": 1e6}}}]}
+    (row,) = ratio.ratios(train, phys)
+    assert row["physics_env_steps_per_s"] == pytest.approx(3200.0)
+    assert row["ratio_to_physics"] == pytest.approx(0.5)
+    assert [g["physics_batch"] for g in row["groups"]] == [100, 99]  # 99 lies within 1 %
+    (tmp_path / "t.json").write_text(json.dumps(train))
+    (tmp_path / "p.json").write_text(json.dumps({**phys, "rows": phys["rows"][:1]}))
+    assert ratio.main(["--train", str(tmp_path / "t.json"), "--physics", str(tmp_path / "p.json")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert _one_line(err) and "no scene IIWA_Door" in err, err
+    phys["rows"][0]["mjx"] = {"4096": {"steps_per_s": 1e6}}
+    with pytest.raises(ratio.RatioError, match="no Sawyer_Lift at 100 worlds .*has 4096"):
+        ratio.ratios(train, phys)
+
+
+def test_bench_train_refuses_a_world_count_the_groups_do_not_split(capsys):
+    bench = _bench_module("bench_train")
+    assert bench.main(["--exp", "multi_osc", "--num-envs", "8196,8192", "--iterations", "1"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert _one_line(err) and "multiple of the 12 env groups" in err, err
