@@ -47,8 +47,8 @@ CONTACT_CAP = 32
 
 MJX gives every contact each geom pair could make a constraint-row slot, touching or not
 (Lift 44-64, Door 96-140, Wipe 32-41 slots), and the solver pays for every slot. With the cap,
-MJX keeps the `CONTACT_CAP` most penetrating contacts: physics is unchanged while no more touch
-at once. The most seen touching at once: 20 (MJX, Sawyer's scripted Lift grasp), 16 (Door
+MJX keeps the `CONTACT_CAP` most penetrating contacts: physics is unchanged, to float rounding
+(the dropped slots are inactive rows), while no more touch at once. The most seen touching at once: 20 (MJX, Sawyer's scripted Lift grasp), 16 (Door
 handle pressed); C MuJoCo's grasp 14-25 (BENCHMARKS.md, session 7). H100, 16384 worlds
 (session 9): Jaco_Door 432k physics steps/s without a cap, 919k at 32, 1.07M at 24; Jaco_Lift
 743k without, 1.07M at 24. A world whose contacts fill every slot is counted by the metric
