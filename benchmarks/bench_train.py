@@ -106,16 +106,15 @@ def main(argv=None) -> int:
     try:
         base = config.apply_overrides(config.get_experiment(args.exp), overrides)
         base = config.apply_overrides(base, ["--run.eval-episodes", "0"])
-        counts = [int(x) for x in args.num_envs.split(",")]
-        for n in counts:  # every count checked before anything is built
-            config.apply_overrides(base, ["--ppo.num-envs", str(n)])
+        # Every count is checked before anything is built.
+        cfgs = [config.apply_overrides(base, ["--ppo.num-envs", x]) for x in args.num_envs.split(",")]
     except (config.ConfigError, ValueError) as e:
         print(f"bench_train: {e}", file=sys.stderr)
         return 2
     device = jax.devices()[0]
     rows = []
-    for n in counts:
-        cfg = config.apply_overrides(base, ["--ppo.num-envs", str(n)])
+    for cfg in cfgs:
+        n = cfg.ppo.num_envs
         rows.append(bench(cfg, args.iterations, args.fused))
         r = rows[-1]
         env_part = (f"{r['env_steps_per_s']:,.0f} env-only steps/s, ratio {r['ratio_to_env']:.2f}, "

@@ -15,6 +15,7 @@ inactive rows with a zero Jacobian).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import sys
 import time
@@ -59,10 +60,7 @@ def main(argv=None) -> int:
             return jax.lax.scan(body, s0, None, length=args.steps)[1]
 
         t = time.perf_counter()
-        if stock:
-            with mjx_solver.stock_solver():
-                out = [np.asarray(x) for x in jax.jit(run)(jax.random.PRNGKey(0))]
-        else:
+        with mjx_solver.stock_solver() if stock else contextlib.nullcontext():
             out = [np.asarray(x) for x in jax.jit(run)(jax.random.PRNGKey(0))]
         succ = out[2] > 0
         res[name] = {"qpos": out[0], "max_touching_per_world": out[1].max(0).tolist(),

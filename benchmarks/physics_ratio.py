@@ -54,8 +54,7 @@ def physics_rate(rows: dict[str, dict], scene: str, batch: int) -> tuple[float, 
                      f"--batches {batch}")
 
 
-def ratios(train: dict, physics: dict, substeps: int = SUBSTEPS,
-           rate_key: str = "train_steps_per_s") -> list[dict]:
+def ratios(train: dict, physics: dict, substeps: int = SUBSTEPS) -> list[dict]:
     """One dict per bench_train row: the physics bound in env steps/s and the ratio to it."""
     rows = {r["scene"]: r for r in physics["rows"]}
     groups = train["meta"]["groups"]
@@ -70,9 +69,10 @@ def ratios(train: dict, physics: dict, substeps: int = SUBSTEPS,
             used.append({"scene": scene, "worlds": b, "physics_batch": measured_at,
                          "physics_steps_per_s": sps})
         bound = n / t
-        out.append({"num_envs": row["num_envs"], "worlds": n, rate_key: row[rate_key],
+        rate = row["train_steps_per_s"]
+        out.append({"num_envs": row["num_envs"], "worlds": n, "train_steps_per_s": rate,
                     "physics_env_steps_per_s": bound,
-                    "ratio_to_physics": row[rate_key] / bound, "groups": used})
+                    "ratio_to_physics": rate / bound, "groups": used})
     return out
 
 

@@ -7,8 +7,9 @@ each contact's cone Hessian added as a block, one dynamic-update-slice per conta
 Newton iteration. Jaco_Door has 452 constraint rows and 140 contacts: the matrix is 0.8 MB per
 world (at 16384 worlds 12,770 MiB, of the step's 13,402 MiB of XLA temporaries), and its 140
 block updates run in every solver iteration. On an H100 (session 8) the whole step took 7.6 s
-at 16384 worlds, about 0.9 s per Newton iteration (1.27 s with one iteration). The diagnosis
-is from these figures, not yet from a GPU run of this module.
+at 16384 worlds, about 0.9 s per Newton iteration (1.27 s with one iteration). With this
+module (H100, session 9) the same step takes 82.9 ms against 6,337 ms, with 1,076 MiB of
+temporaries against 13,402 MiB.
 
 The Hessian is the same sum written without the matrix:
 
