@@ -251,7 +251,8 @@ def _report(args, groups, describe, batch, t_build, env_res, phys, extra) -> int
     dev = jax.devices()[0]
     res = {
         "groups": describe, "group_set": groups, "batch": batch, "steps": args.steps,
-        "substeps": args.substeps, "stage_barriers": args.stage_barriers,
+        "substeps": args.substeps, "iterations": args.iterations,
+        "ls_iterations": args.ls_iterations, "stage_barriers": args.stage_barriers,
         "max_contact_points": args.max_contact_points, "device": f"{dev.platform}:{getattr(dev, 'device_kind', '')}",
         "jax": jax.__version__, "python": platform.python_version(), "build_s": t_build,
         **env_res, "physics": phys,

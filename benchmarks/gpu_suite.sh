@@ -6,8 +6,9 @@
 # Stages (default: all, in this order), each under its own time limit (seconds, env vars):
 #   physics  bench_physics.py, all 12 task scenes at 1024/4096/16384 worlds, solver caps 8 / 8, no
 #            contact cap (the envs' 32: PHYS_ARGS="--max-contact-points 32")        (T_PHYS=900)
-#   env      bench_env.py, 12 groups (multi_osc), 8192 worlds                             (T_ENV=240)
-#   train    bench_train.py, multi_osc at 8196 worlds (12 x 683), 2 timed iterations      (T_TRAIN=360)
+#   env      bench_env.py, 12 groups (multi_osc), 8196 worlds (12 x 683, the trainer's split)  (T_ENV=240)
+#   train    bench_train.py, multi_osc at 8196 worlds (12 x 683), 2 timed iterations; then, where
+#            the env stage ran in OUTDIR, physics_ratio.py against its physics rollout  (T_TRAIN=360)
 #   trainphys bench_physics.py on the 12 scenes at 683 worlds (a group's share), the envs' contact
 #            cap, then physics_ratio.py: train's throughput / pure physics       (T_TRAINPHYS=540)
 #   eval     bench_eval.py, multi_osc, 1000 episodes per scene of 100 steps              (T_EVAL=300)
@@ -49,9 +50,12 @@ for s in $STAGES; do
                  --c-steps 1000 --out "$OUT_DIR/physics" \
                  --scenes ${PHYS_SCENES:-Jaco_Lift Jaco_Door Jaco_Wipe IIWA_Lift IIWA_Door IIWA_Wipe \
                  Kinova3_Lift Kinova3_Door Kinova3_Wipe Sawyer_Lift Sawyer_Door Sawyer_Wipe} ;;
-    env)     run env "${T_ENV:-240}" $PY benchmarks/bench_env.py --batch 8192 --steps 20 ${ENV_ARGS:-} --out "$OUT_DIR/bench_env" ;;
+    env)     run env "${T_ENV:-240}" $PY benchmarks/bench_env.py --batch 8196 --steps 20 ${ENV_ARGS:-} --out "$OUT_DIR/bench_env" ;;
     train)   run train "${T_TRAIN:-360}" $PY benchmarks/bench_train.py --exp multi_osc --num-envs 8196 \
-                 --iterations 2 --out "$OUT_DIR/bench_train" ;;
+                 --iterations 2 --out "$OUT_DIR/bench_train"
+             [ -f "$OUT_DIR/bench_env.json" ] && [ -f "$OUT_DIR/bench_train.json" ] && $PY benchmarks/physics_ratio.py \
+                 --train "$OUT_DIR/bench_train.json" --physics "$OUT_DIR/bench_env.json" \
+                 --out "$OUT_DIR/train_ratio_env.json" | tee -a "$OUT_DIR/suite.log" ;;
     trainphys) run trainphys "${T_TRAINPHYS:-540}" $PY benchmarks/bench_physics.py --batches 683 --steps 25 \
                  --compile-threads 16 --max-contact-points 32 --c-steps 200 --out "$OUT_DIR/physics_groups" \
                  --scenes Jaco_Lift Jaco_Door Jaco_Wipe IIWA_Lift IIWA_Door IIWA_Wipe \

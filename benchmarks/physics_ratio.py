@@ -12,6 +12,9 @@ num_envs // groups), so the physics bound of its G * b worlds is
 with physics_steps_per_s_g from bench_physics.py run at the groups' batch b_g (e.g. `--batches
 683` for multi_osc at 8196 worlds). A group whose batch bench_physics did not measure is an error
 naming the batches it has, unless one lies within 1 % (then it is used and named in the output).
+`--physics` may also be bench_env.py's JSON: its physics rollout steps the same groups back to
+back at their batches (with random ctrl, no controller), so its env steps/s is that bound
+directly; every group's batch there must equal the trainer's split.
 Prints one line per bench_train row and writes `--out` JSON if given.
 """
 
@@ -54,10 +57,32 @@ def physics_rate(rows: dict[str, dict], scene: str, batch: int) -> tuple[float, 
                      f"--batches {batch}")
 
 
+def env_bench_bound(env: dict, groups: list[str], num_envs: int) -> float:
+    """The physics bound (env steps/s) from bench_env.py's JSON, whose groups and batches must
+    be the trainer's."""
+    split = group_batches(groups, num_envs)
+    have = [(f"{g['robot']}_{g['task'].capitalize()}", int(g["batch"])) for g in env["groups"]]
+    if sorted(have) != sorted(split):
+        raise RatioError(f"bench_env ran {len(have)} groups at batches "
+                         f"{sorted({b for _, b in have})} ({env.get('batch')} worlds); training "
+                         f"at {num_envs} worlds needs {len(split)} groups at {split[0][1]}: run "
+                         f"bench_env.py --batch {sum(b for _, b in split)}")
+    return float(env["physics"]["physics_steps_per_s"])
+
+
 def ratios(train: dict, physics: dict, substeps: int = SUBSTEPS) -> list[dict]:
     """One dict per bench_train row: the physics bound in env steps/s and the ratio to it."""
-    rows = {r["scene"]: r for r in physics["rows"]}
     groups = train["meta"]["groups"]
+    if "rows" not in physics:  # bench_env.py's JSON
+        out = []
+        for row in train["rows"]:
+            bound = env_bench_bound(physics, groups, int(row["num_envs"]))
+            rate = row["train_steps_per_s"]
+            out.append({"num_envs": row["num_envs"], "worlds": int(physics["batch"]),
+                        "train_steps_per_s": rate, "physics_env_steps_per_s": bound,
+                        "ratio_to_physics": rate / bound, "source": "bench_env physics rollout"})
+        return out
+    rows = {r["scene"]: r for r in physics["rows"]}
     out = []
     for row in train["rows"]:
         t, used = 0.0, []
@@ -79,7 +104,8 @@ def ratios(train: dict, physics: dict, substeps: int = SUBSTEPS) -> list[dict]:
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--train", required=True, help="bench_train.py's JSON")
-    p.add_argument("--physics", required=True, help="bench_physics.py's JSON at the groups' batch")
+    p.add_argument("--physics", required=True,
+                   help="bench_physics.py's JSON at the groups' batch, or bench_env.py's JSON")
     p.add_argument("--substeps", type=int, default=SUBSTEPS)
     p.add_argument("--out", default=None, help="JSON results file")
     args = p.parse_args(argv)
@@ -89,9 +115,10 @@ def main(argv=None) -> int:
     except (OSError, json.JSONDecodeError, KeyError, RatioError) as e:
         print(f"physics_ratio: {type(e).__name__}: {e}", file=sys.stderr)
         return 2
-    pm = physics.get("meta", {})
-    print(f"physics: {pm.get('device', '?')}, solver caps {pm.get('iterations')} / "
-          f"{pm.get('ls_iterations')}, contact cap {pm.get('max_contact_points')}")
+    pm = physics.get("meta", {}) if "rows" in physics else {
+        k: physics.get(k) for k in ("device", "batch", "steps", "max_contact_points")}
+    print(f"physics: {pm.get('device', '?')}, solver caps {pm.get('iterations', 'default')} / "
+          f"{pm.get('ls_iterations', 'default')}, contact cap {pm.get('max_contact_points')}")
     for r in res:
         print(f"{r['num_envs']} worlds: training {r['train_steps_per_s']:,.0f} env steps/s, pure "
               f"physics {r['physics_env_steps_per_s']:,.0f} env steps/s ({args.substeps} substeps), "
