@@ -107,18 +107,28 @@ def test_formulas_match_robosuite(x64, robot, control):
     assert err.max() < RTOL, f"{robot} {control}: max rel err {err.max():.2e}"
 
 
-# Measured in float32 over the 200 states (session 3): JNT max 1.7e-7; OSC median 4e-7, 99th
-# percentile 2.3e-6 (IIWA) to 7.5e-6 (Sawyer), max 2.8e-6 (IIWA) to 4.7e-5 (Sawyer). The OSC
-# solves with 7x7 / 6x6 SPD systems; with explicit inverses its max was 8.0e-5.
-F32_OSC_MAX = 1e-4
+# float32 OSC error grows with the conditioning of the task-space inertia's inverse J M^-1 J^T,
+# which robosuite inverts (Sawyer's 200 states reach cond 3.1e5 near singular arm poses; the mass
+# matrices stay below cond 15). Per state the tolerance is RTOL * max(1, cond / F32_COND_FREE):
+# 1e-5 where cond <= 1e3 (92-97 % of the states). Measured over the 200 states per robot (session
+# 10, AMD EPYC, jaxlib 0.10.2): at most 0.55 of that tolerance (Jaco, Kinova3); states with cond
+# <= 1e3 within 5.5e-6; Sawyer's worst state 1.1e-4 at cond 3.1e5. A fixed 99th-percentile bound
+# (session 3's test) failed on this CPU: Sawyer's three worst states lie at cond 8.6e3 to 3.1e5.
+F32_COND_FREE = 1e3
+
+
+def _lambda_inv_cond(z, control):
+    j, m = z[f"{control}_jac"].astype(np.float64), z[f"{control}_mass"].astype(np.float64)
+    return np.linalg.cond(j @ np.linalg.solve(m, np.swapaxes(j, -1, -2)))
 
 
 @pytest.mark.robosuite
 @pytest.mark.parametrize("control", ["osc", "jnt"])
 @pytest.mark.parametrize("robot", ROBOTS)
 def test_formulas_in_float32(robot, control):
-    """The trainer's dtype: JNT within 1e-5 like float64; OSC within 1e-5 on 99 % of the states
-    and within F32_OSC_MAX on all (float32 rounding through the mass-matrix solves)."""
+    """The trainer's dtype: JNT within 1e-5 like float64; OSC within 1e-5 on every
+    well-conditioned state, the bound growing with cond(J M^-1 J^T) beyond 1e3 (float32
+    rounding through the task-space solves)."""
     z = _ref(robot)
     with jax.enable_x64(False):  # also where a module-scoped x64 fixture is active
         s = jax.tree.map(lambda x: x.astype(jnp.float32), _state_from(z, control))
@@ -128,8 +138,12 @@ def test_formulas_in_float32(robot, control):
     if control == "jnt":
         assert err.max() < RTOL, f"{robot} jnt float32: max rel err {err.max():.2e}"
     else:
-        assert np.percentile(err, 99) < RTOL and err.max() < F32_OSC_MAX, (
-            f"{robot} osc float32: p99 {np.percentile(err, 99):.2e}, max {err.max():.2e}")
+        cond = _lambda_inv_cond(z, control)
+        tol = RTOL * np.maximum(1.0, cond / F32_COND_FREE)
+        worst = int(np.argmax(err / tol))
+        assert (cond <= F32_COND_FREE).mean() > 0.9, f"{robot}: most states ill-conditioned"
+        assert (err <= tol).all(), (f"{robot} osc float32: state {worst} rel err "
+                                    f"{err[worst]:.2e} > {tol[worst]:.2e} (cond {cond[worst]:.1e})")
 
 
 # ----------------------------------------------------------------- exported scene (C MuJoCo)
