@@ -57,9 +57,12 @@ def physics_rate(rows: dict[str, dict], scene: str, batch: int) -> tuple[float, 
                      f"--batches {batch}")
 
 
-def env_bench_bound(env: dict, groups: list[str], num_envs: int) -> float:
-    """The physics bound (env steps/s) from bench_env.py's JSON, whose groups and batches must
-    be the trainer's."""
+def env_bench_bound(env: dict, groups: list[str], num_envs: int, substeps: int = SUBSTEPS) -> float:
+    """The physics bound (env steps/s) from bench_env.py's JSON, whose groups, batches and
+    substeps must be the trainer's."""
+    if int(env.get("substeps", -1)) != substeps:
+        raise RatioError(f"bench_env ran {env.get('substeps')} substeps per env step, the trainer "
+                         f"{substeps}: run bench_env.py --substeps {substeps}")
     split = group_batches(groups, num_envs)
     have = [(f"{g['robot']}_{g['task'].capitalize()}", int(g["batch"])) for g in env["groups"]]
     if sorted(have) != sorted(split):
@@ -76,7 +79,7 @@ def ratios(train: dict, physics: dict, substeps: int = SUBSTEPS) -> list[dict]:
     if "rows" not in physics:  # bench_env.py's JSON
         out = []
         for row in train["rows"]:
-            bound = env_bench_bound(physics, groups, int(row["num_envs"]))
+            bound = env_bench_bound(physics, groups, int(row["num_envs"]), substeps)
             rate = row["train_steps_per_s"]
             out.append({"num_envs": row["num_envs"], "worlds": int(physics["batch"]),
                         "train_steps_per_s": rate, "physics_env_steps_per_s": bound,

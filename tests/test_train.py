@@ -363,11 +363,13 @@ def test_physics_ratio_from_bench_env_needs_the_trainers_split():
     ratio = _bench_module("physics_ratio")
     train = {"meta": {"groups": ["Sawyer_lift_osc", "IIWA_door_osc"]},
              "rows": [{"num_envs": 200, "train_steps_per_s": 1600.0}]}
-    env = {"batch": 200, "physics": {"physics_steps_per_s": 4000.0},
+    env = {"batch": 200, "substeps": 25, "physics": {"physics_steps_per_s": 4000.0},
            "groups": [{"robot": "IIWA", "task": "door", "batch": 100},
                       {"robot": "Sawyer", "task": "lift", "batch": 100}]}
     (row,) = ratio.ratios(train, env)
     assert row["physics_env_steps_per_s"] == 4000.0 and row["ratio_to_physics"] == pytest.approx(0.4)
+    with pytest.raises(ratio.RatioError, match="ran 25 substeps per env step, the trainer 2"):
+        ratio.ratios(train, env, substeps=2)
     env["groups"][0]["batch"], env["groups"][1]["batch"] = 101, 99  # bench_env's own 200 split
     with pytest.raises(ratio.RatioError, match="needs 2 groups at 100: run bench_env.py --batch 200"):
         ratio.ratios(train, env)
