@@ -5,10 +5,11 @@
 
 For each world count it builds the experiment, compiles the iteration's programs (at once,
 timed; the groups traced in worker processes where run.trace_workers allows, see TRAINING.md),
-times the first iteration and then `--iterations` more, and, on the same env and device, a
-jitted scan of `unroll_length` env steps with zero actions (physics, observations, rewards: the
-bound the training loop cannot beat; skipped with trace workers, as it would trace the whole
-multi-env here: bench_env.py measures it). It prints a table and writes <out>.json and <out>.md.
+times the first iteration and then `--iterations` more, then as many again with each phase
+waited for (the groups' rollouts, then the update: where the iteration's time goes), and, on the
+same env and device, a jitted scan of `unroll_length` env steps with zero actions (physics,
+observations, rewards: the bound the training loop cannot beat; skipped with trace workers, as it
+would trace the whole multi-env here: bench_env.py measures it). It prints a table and writes <out>.json and <out>.md.
 """
 
 from __future__ import annotations
@@ -64,6 +65,11 @@ def bench(cfg: config.ExperimentConfig, iterations: int, fused: bool = False) ->
         state, metrics = trainer.fns.iteration(state)
     jax.block_until_ready(state)
     t_iter = (time.perf_counter() - t0) / iterations
+    phases: dict[str, float] = {}
+    for _ in range(iterations):  # the same iterations again, each phase waited for and timed
+        state, _, secs = trainer.fns.timed_iteration(state)
+        for k, v in secs.items():
+            phases[k] = phases.get(k, 0.0) + v / iterations
     steps = cfg.ppo.steps_per_iteration
     row = {
         "num_envs": cfg.ppo.num_envs,
@@ -76,6 +82,7 @@ def bench(cfg: config.ExperimentConfig, iterations: int, fused: bool = False) ->
         "iteration_s": round(t_iter, 4),
         "train_steps_per_s": round(steps / t_iter, 1),
         "traces": trainer.fns.trace_count(),
+        **{f"phase_{k}": round(v, 4) for k, v in phases.items()},
     }
     if workers:  # the env-only baseline would trace the whole multi-env here: bench_env has it
         return row
@@ -119,9 +126,11 @@ def main(argv=None) -> int:
         r = rows[-1]
         env_part = (f"{r['env_steps_per_s']:,.0f} env-only steps/s, ratio {r['ratio_to_env']:.2f}, "
                     if "env_steps_per_s" in r else "")
+        phase_part = (f"rollouts {r['phase_rollout_s']:.3f} s + update {r['phase_update_s']:.3f} s "
+                      "per iteration, " if "phase_rollout_s" in r else "")
         print(f"{args.exp} B={n}: {r['train_steps_per_s']:,.0f} train steps/s, {env_part}"
-              f"compile {r['compile_s']:.1f} s ({r['trace_workers']} trace workers), first "
-              f"iteration {r['first_iteration_s']:.1f} s", flush=True)
+              f"{phase_part}compile {r['compile_s']:.1f} s ({r['trace_workers']} trace workers), "
+              f"first iteration {r['first_iteration_s']:.1f} s", flush=True)
     meta = {
         "command": " ".join([Path(sys.argv[0]).name] + (argv if argv is not None else sys.argv[1:])),
         "experiment": args.exp,
@@ -133,7 +142,8 @@ def main(argv=None) -> int:
     }
     Path(f"{args.out}.json").write_text(json.dumps({"meta": meta, "rows": rows}, indent=2) + "\n")
     cols = ["num_envs", "programs", "trace_workers", "compile_s", "init_s", "train_steps_per_s",
-            "env_steps_per_s", "ratio_to_env", "iteration_s", "first_iteration_s"]
+            "env_steps_per_s", "ratio_to_env", "iteration_s", "phase_rollout_s", "phase_update_s",
+            "first_iteration_s"]
     md = [f"# bench_train: {args.exp} on {meta['device']} (jax {meta['jax']})", "",
           f"`{meta['command']}`", "", "| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
     md += ["| " + " | ".join(str(r.get(c, "-")) for c in cols) + " |" for r in rows]

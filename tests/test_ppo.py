@@ -306,6 +306,11 @@ def test_split_programs_match_one_program():
     for _ in range(2):
         a, ma = split.iteration(a)
         b, mb = fused.iteration(b)
+    # timed_iteration (bench_train's phase times) runs the same programs, phase by phase.
+    a, ma, sa = split.timed_iteration(a)
+    b, mb, sb = fused.timed_iteration(b)
+    assert set(sa) == {"rollout_s", "update_s"} and set(sb) == {"iteration_s"}
+    assert all(v > 0 for v in (*sa.values(), *sb.values()))
     assert split.trace_count() == 1 and fused.trace_count() == 1
     _assert_same_training(a, ma, b, mb)
 

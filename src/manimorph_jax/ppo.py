@@ -21,6 +21,7 @@ one device this is a no-op.
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from typing import Any, NamedTuple, Protocol
 
@@ -537,6 +538,9 @@ class TrainFns(NamedTuple):
       compile: (threads=None, log=None, remote=None) -> seconds; compiles the iteration's
         programs ahead of time, at once (optional: without it each compiles at its first call);
         with remote (RemoteBuild) the parts are traced in worker processes.
+      timed_iteration: TrainState -> (TrainState, metrics, seconds); `iteration` waiting for
+        each phase to finish: seconds holds "rollout_s" (all parts' rollouts) and "update_s"
+        (join, GAE, epochs) where the programs are split, else "iteration_s" (benchmarks).
     """
 
     init: Callable[[jax.Array], TrainState]
@@ -545,6 +549,7 @@ class TrainFns(NamedTuple):
     mesh: Mesh
     abstract_state: Callable[[], TrainState]
     compile: Callable[..., float]
+    timed_iteration: Callable[[TrainState], tuple[TrainState, dict[str, jax.Array], dict[str, float]]]
 
 
 def make_mesh(num_devices: int = 0) -> Mesh:
@@ -786,6 +791,14 @@ def make_train_fns(
             outs = tuple(r(ts) for r in compiled.get("rollouts") or jitted("rollouts"))
             return (compiled.get("update") or jitted("update"))(ts, outs)
 
+        def timed_iteration(ts):
+            t0 = time.perf_counter()
+            outs = jax.block_until_ready(
+                tuple(r(ts) for r in compiled.get("rollouts") or jitted("rollouts")))
+            t1 = time.perf_counter()
+            new, metrics = jax.block_until_ready((compiled.get("update") or jitted("update"))(ts, outs))
+            return new, metrics, {"rollout_s": t1 - t0, "update_s": time.perf_counter() - t1}
+
         def lower_update(ts, outs_shapes):
             outs = tuple(jax.tree.map(lambda x, sh: jax.ShapeDtypeStruct(x.shape, x.dtype, sharding=sh),
                                       o, part_out_shardings(o)) for o in outs_shapes)
@@ -803,6 +816,11 @@ def make_train_fns(
     else:
         def run_iteration(ts):
             return (compiled.get("iteration") or jitted("iteration"))(ts)
+
+        def timed_iteration(ts):
+            t0 = time.perf_counter()
+            new, metrics = jax.block_until_ready(run_iteration(ts))
+            return new, metrics, {"iteration_s": time.perf_counter() - t0}
 
         lower_all = lambda: {"iteration": jitted("iteration").lower(abstract_state())}
         keep = compiled.update
@@ -839,8 +857,6 @@ def make_train_fns(
           `from_groups`); then `init` resets through the workers' programs too. Call it
           before `init` and `abstract_state`.
         """
-        import time
-
         from manimorph_jax import xla_env
 
         if compiled:
@@ -872,6 +888,7 @@ def make_train_fns(
         mesh=mesh,
         abstract_state=abstract_state,
         compile=compile_programs,
+        timed_iteration=timed_iteration,
     )
 
 
