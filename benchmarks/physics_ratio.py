@@ -119,7 +119,8 @@ def main(argv=None) -> int:
         print(f"physics_ratio: {type(e).__name__}: {e}", file=sys.stderr)
         return 2
     pm = physics.get("meta", {}) if "rows" in physics else {
-        k: physics.get(k) for k in ("device", "batch", "steps", "max_contact_points")}
+        k: physics.get(k) for k in (
+            "device", "batch", "steps", "iterations", "ls_iterations", "max_contact_points")}
     print(f"physics: {pm.get('device', '?')}, solver caps {pm.get('iterations', 'default')} / "
           f"{pm.get('ls_iterations', 'default')}, contact cap {pm.get('max_contact_points')}")
     for r in res:
