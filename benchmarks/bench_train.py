@@ -9,7 +9,8 @@ times the first iteration and then `--iterations` more, then as many again with 
 waited for (the groups' rollouts, then the update: where the iteration's time goes), and, on the
 same env and device, a jitted scan of `unroll_length` env steps with zero actions (physics,
 observations, rewards: the bound the training loop cannot beat; skipped with trace workers, as it
-would trace the whole multi-env here: bench_env.py measures it). It prints a table and writes <out>.json and <out>.md.
+would trace the whole multi-env here: bench_env.py measures it). It prints a table and writes
+<out>.json and <out>.md.
 """
 
 from __future__ import annotations

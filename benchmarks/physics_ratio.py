@@ -73,10 +73,15 @@ def env_bench_bound(env: dict, groups: list[str], num_envs: int, substeps: int =
     return float(env["physics"]["physics_steps_per_s"])
 
 
+def is_env_bench(physics: dict) -> bool:
+    """bench_env.py's JSON (bench_physics.py's has per-scene "rows")."""
+    return "rows" not in physics
+
+
 def ratios(train: dict, physics: dict, substeps: int = SUBSTEPS) -> list[dict]:
     """One dict per bench_train row: the physics bound in env steps/s and the ratio to it."""
     groups = train["meta"]["groups"]
-    if "rows" not in physics:  # bench_env.py's JSON
+    if is_env_bench(physics):
         out = []
         for row in train["rows"]:
             bound = env_bench_bound(physics, groups, int(row["num_envs"]), substeps)
@@ -118,9 +123,9 @@ def main(argv=None) -> int:
     except (OSError, json.JSONDecodeError, KeyError, RatioError) as e:
         print(f"physics_ratio: {type(e).__name__}: {e}", file=sys.stderr)
         return 2
-    pm = physics.get("meta", {}) if "rows" in physics else {
-        k: physics.get(k) for k in (
-            "device", "batch", "steps", "iterations", "ls_iterations", "max_contact_points")}
+    pm = {k: physics.get(k) for k in (
+        "device", "batch", "steps", "iterations", "ls_iterations", "max_contact_points")
+    } if is_env_bench(physics) else physics.get("meta", {})
     print(f"physics: {pm.get('device', '?')}, solver caps {pm.get('iterations', 'default')} / "
           f"{pm.get('ls_iterations', 'default')}, contact cap {pm.get('max_contact_points')}")
     for r in res:

@@ -787,16 +787,20 @@ def make_train_fns(
 
     compiled: dict[str, Any] = {}
     if parts:
-        def run_iteration(ts):
-            outs = tuple(r(ts) for r in compiled.get("rollouts") or jitted("rollouts"))
+        def run_rollouts(ts):
+            return tuple(r(ts) for r in compiled.get("rollouts") or jitted("rollouts"))
+
+        def run_update(ts, outs):
             return (compiled.get("update") or jitted("update"))(ts, outs)
+
+        def run_iteration(ts):
+            return run_update(ts, run_rollouts(ts))
 
         def timed_iteration(ts):
             t0 = time.perf_counter()
-            outs = jax.block_until_ready(
-                tuple(r(ts) for r in compiled.get("rollouts") or jitted("rollouts")))
+            outs = jax.block_until_ready(run_rollouts(ts))
             t1 = time.perf_counter()
-            new, metrics = jax.block_until_ready((compiled.get("update") or jitted("update"))(ts, outs))
+            new, metrics = jax.block_until_ready(run_update(ts, outs))
             return new, metrics, {"rollout_s": t1 - t0, "update_s": time.perf_counter() - t1}
 
         def lower_update(ts, outs_shapes):
