@@ -66,6 +66,7 @@ FILE_SECONDS = {
     "test_graph.py": 5,
     "test_compile_procs.py": 4,
     "test_render.py": 2,
+    "test_xla_env.py": 35,  # one fresh process compiling a 256-world mjx.step scan
 }
 # Files that share in-process work go to one worker: test_robosuite_adapter reuses the Sawyer
 # export that test_export makes once per process.

@@ -18,6 +18,16 @@ CPU_FUSION_FLAG = "--xla_cpu_use_fusion_emitters=false"
 no longer knows the flag and aborts on it, so it is added only where it exists."""
 
 
+CPU_SCHEDULER_FLAG = "--xla_cpu_enable_concurrency_optimized_scheduler=false"
+"""XLA:CPU's concurrency-optimised scheduler lets the thunk executor run independent LAPACK
+Cholesky calls (MJX's `factor_m` and its Newton solver) side by side on the intra-op pool; each
+splits its batch over that same pool and waits for it, so with every worker waiting the program
+stops for good at 0 % CPU. Seen on the 2-core VM (jaxlib 0.10.2): a 20-step scan of vmapped
+`mjx.step` on Sawyer_Lift with the envs' contact cap hung at 256 worlds (fine at 8-128) and ran
+in 1.7 s with this flag (the same qpos). jaxlib 0.10.2 and 0.11.2 both have the flag; it changes
+the CPU backend only."""
+
+
 def _jaxlib_version() -> tuple[int, ...]:
     try:
         v = importlib.metadata.version("jaxlib")
@@ -27,10 +37,17 @@ def _jaxlib_version() -> tuple[int, ...]:
 
 
 def configure() -> str:
-    """Adds the CPU fusion flag to XLA_FLAGS where this jaxlib has it; returns XLA_FLAGS."""
+    """Adds the CPU fusion and scheduler flags to XLA_FLAGS where this jaxlib has them (a flag
+    already named in XLA_FLAGS is left as set); returns XLA_FLAGS."""
     flags = os.environ.get("XLA_FLAGS", "")
-    if "xla_cpu_use_fusion_emitters" not in flags and (0, 0) < _jaxlib_version() < (0, 11):
-        flags = (flags + " " + CPU_FUSION_FLAG).strip()
+    version = _jaxlib_version()
+    wanted = [(CPU_FUSION_FLAG, (0, 0) < version < (0, 11)),
+              (CPU_SCHEDULER_FLAG, (0, 10) <= version < (0, 12))]
+    for flag, known in wanted:
+        name = flag.split("=")[0].lstrip("-")
+        if known and name not in flags:
+            flags = (flags + " " + flag).strip()
+    if flags != os.environ.get("XLA_FLAGS", ""):
         os.environ["XLA_FLAGS"] = flags
     return flags
 

@@ -1,0 +1,68 @@
+"""xla_env.configure: the CPU flags it adds, and the CPU deadlock its scheduler flag prevents."""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from manimorph_jax import xla_env
+
+REPO = Path(__file__).resolve().parents[1]
+
+# 20 steps of vmapped mjx.step, 256 worlds of Sawyer_Lift with the envs' contact cap: on the
+# 2-core VM (jaxlib 0.10.2) this stopped for good at 0 % CPU under XLA:CPU's concurrency-optimised
+# scheduler (xla_env.CPU_SCHEDULER_FLAG) and ran in under 2 s with the flag.
+_HANG_CHECK = """
+from manimorph_jax import xla_env
+xla_env.configure()
+import jax, jax.numpy as jnp
+from mujoco import mjx
+from manimorph_jax import env, scenes
+sc = scenes.with_contact_cap(scenes.load_scene("Sawyer", "lift"), env.CONTACT_CAP)
+mx = env.with_solver_caps(mjx.put_model(sc.mj_model), *env.SOLVER_CAPS)
+d0 = mjx.make_data(mx).replace(qpos=jnp.asarray(sc.mj_model.key_qpos[0]))
+k1, k2 = jax.random.split(jax.random.PRNGKey(0))
+db = jax.vmap(lambda v: d0.replace(qvel=v))(0.05 * jax.random.normal(k1, (256, mx.nv)))
+lo, hi = mx.actuator_ctrlrange[:, 0], mx.actuator_ctrlrange[:, 1]
+db = db.replace(ctrl=jax.random.uniform(k2, (256, mx.nu), minval=lo, maxval=hi))
+step = jax.vmap(mjx.step, (None, 0))
+out = jax.jit(lambda d: jax.lax.fori_loop(0, 20, lambda _, x: step(mx, x), d))(db)
+print("finite", bool(jnp.isfinite(out.qpos).all()))
+"""
+
+
+@pytest.mark.parametrize("version, fusion", [((0, 10), True), ((0, 11), False)])
+def test_configure_adds_the_flags_this_jaxlib_has(monkeypatch, version, fusion):
+    monkeypatch.setattr(xla_env, "_jaxlib_version", lambda: version)
+    monkeypatch.setenv("XLA_FLAGS", "--xla_dump_to=/tmp/x")
+    flags = xla_env.configure().split()
+    assert flags[0] == "--xla_dump_to=/tmp/x"
+    assert xla_env.CPU_SCHEDULER_FLAG in flags
+    assert (xla_env.CPU_FUSION_FLAG in flags) is fusion
+    assert os.environ["XLA_FLAGS"] == " ".join(flags)
+    # idempotent, and a flag the user set is left as set
+    assert xla_env.configure().split() == flags
+    monkeypatch.setenv("XLA_FLAGS", "--xla_cpu_enable_concurrency_optimized_scheduler=true")
+    assert "--xla_cpu_enable_concurrency_optimized_scheduler=true" in xla_env.configure().split()
+    assert xla_env.CPU_SCHEDULER_FLAG not in os.environ["XLA_FLAGS"].split()
+
+
+def test_unknown_jaxlib_gets_no_flags(monkeypatch):
+    monkeypatch.setattr(xla_env, "_jaxlib_version", lambda: (0, 13))
+    monkeypatch.delenv("XLA_FLAGS", raising=False)
+    assert xla_env.configure() == ""
+
+
+def test_batched_mjx_step_does_not_deadlock_on_cpu():
+    """The user's default XLA settings (no test-only optimisation switch), in a fresh process."""
+    env = {k: v for k, v in os.environ.items() if k not in ("XLA_FLAGS", "JAX_DISABLE_MOST_OPTIMIZATIONS")}
+    env["JAX_PLATFORMS"] = "cpu"
+    try:
+        res = subprocess.run([sys.executable, "-c", _HANG_CHECK], cwd=REPO, env=env,
+                             capture_output=True, text=True, timeout=300)
+    except subprocess.TimeoutExpired:
+        pytest.fail("256 batched mjx.step worlds did not finish in 300 s (the XLA:CPU deadlock)")
+    assert res.returncode == 0, res.stderr[-2000:]
+    assert "finite True" in res.stdout
