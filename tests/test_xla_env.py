@@ -13,7 +13,7 @@ REPO = Path(__file__).resolve().parents[1]
 
 # 20 steps of vmapped mjx.step, 256 worlds of Sawyer_Lift with the envs' contact cap: on the
 # 2-core VM (jaxlib 0.10.2) this stopped for good at 0 % CPU under XLA:CPU's concurrency-optimised
-# scheduler (xla_env.CPU_SCHEDULER_FLAG) and ran in under 2 s with the flag.
+# scheduler (xla_env.CPU_SCHEDULER_FLAG off: killed at 200 s) and ran in under 2 s with the flag.
 _HANG_CHECK = """
 from manimorph_jax import xla_env
 xla_env.configure()
@@ -33,14 +33,11 @@ print("finite", bool(jnp.isfinite(out.qpos).all()))
 """
 
 
-@pytest.mark.parametrize("version, fusion", [((0, 10), True), ((0, 11), False)])
-def test_configure_adds_the_flags_this_jaxlib_has(monkeypatch, version, fusion):
-    monkeypatch.setattr(xla_env, "_jaxlib_version", lambda: version)
+def test_configure_adds_the_cpu_flags_on_jaxlib_0_10(monkeypatch):
+    monkeypatch.setattr(xla_env, "_jaxlib_version", lambda: (0, 10))
     monkeypatch.setenv("XLA_FLAGS", "--xla_dump_to=/tmp/x")
     flags = xla_env.configure().split()
-    assert flags[0] == "--xla_dump_to=/tmp/x"
-    assert xla_env.CPU_SCHEDULER_FLAG in flags
-    assert (xla_env.CPU_FUSION_FLAG in flags) is fusion
+    assert flags == ["--xla_dump_to=/tmp/x", xla_env.CPU_FUSION_FLAG, xla_env.CPU_SCHEDULER_FLAG]
     assert os.environ["XLA_FLAGS"] == " ".join(flags)
     # idempotent, and a flag the user set is left as set
     assert xla_env.configure().split() == flags
@@ -49,10 +46,13 @@ def test_configure_adds_the_flags_this_jaxlib_has(monkeypatch, version, fusion):
     assert xla_env.CPU_SCHEDULER_FLAG not in os.environ["XLA_FLAGS"].split()
 
 
-def test_unknown_jaxlib_gets_no_flags(monkeypatch):
-    monkeypatch.setattr(xla_env, "_jaxlib_version", lambda: (0, 13))
+@pytest.mark.parametrize("version", [(0, 11), (0, 13), ()])
+def test_other_jaxlibs_get_no_flags(monkeypatch, version):
+    """jaxlib 0.11 aborts on the fusion flag and does not deadlock without the scheduler flag."""
+    monkeypatch.setattr(xla_env, "_jaxlib_version", lambda: version)
     monkeypatch.delenv("XLA_FLAGS", raising=False)
     assert xla_env.configure() == ""
+    assert "XLA_FLAGS" not in os.environ
 
 
 def test_batched_mjx_step_does_not_deadlock_on_cpu():

@@ -24,8 +24,8 @@ Cholesky calls (MJX's `factor_m` and its Newton solver) side by side on the intr
 splits its batch over that same pool and waits for it, so with every worker waiting the program
 stops for good at 0 % CPU. Seen on the 2-core VM (jaxlib 0.10.2): a 20-step scan of vmapped
 `mjx.step` on Sawyer_Lift with the envs' contact cap hung at 256 worlds (fine at 8-128) and ran
-in 1.7 s with this flag (the same qpos). jaxlib 0.10.2 and 0.11.2 both have the flag; it changes
-the CPU backend only."""
+in 1.7 s with this flag (the same qpos). jaxlib 0.11.2 (Python 3.12, same VM) ran the same
+program without the flag, so it is added for jaxlib 0.10 only (0.11.2 accepts it too, checked)."""
 
 
 def _jaxlib_version() -> tuple[int, ...]:
@@ -42,7 +42,7 @@ def configure() -> str:
     flags = os.environ.get("XLA_FLAGS", "")
     version = _jaxlib_version()
     wanted = [(CPU_FUSION_FLAG, (0, 0) < version < (0, 11)),
-              (CPU_SCHEDULER_FLAG, (0, 10) <= version < (0, 12))]
+              (CPU_SCHEDULER_FLAG, (0, 10) <= version < (0, 11))]
     for flag, known in wanted:
         name = flag.split("=")[0].lstrip("-")
         if known and name not in flags:
