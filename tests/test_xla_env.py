@@ -57,7 +57,8 @@ def test_other_jaxlibs_get_no_flags(monkeypatch, version):
 
 def test_batched_mjx_step_does_not_deadlock_on_cpu():
     """The user's default XLA settings (no test-only optimisation switch), in a fresh process."""
-    env = {k: v for k, v in os.environ.items() if k not in ("XLA_FLAGS", "JAX_DISABLE_MOST_OPTIMIZATIONS")}
+    drop = ("XLA_FLAGS", "JAX_DISABLE_MOST_OPTIMIZATIONS")
+    env = {k: v for k, v in os.environ.items() if k not in drop}
     env["JAX_PLATFORMS"] = "cpu"
     try:
         res = subprocess.run([sys.executable, "-c", _HANG_CHECK], cwd=REPO, env=env,
