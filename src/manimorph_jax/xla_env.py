@@ -37,8 +37,8 @@ def _jaxlib_version() -> tuple[int, ...]:
 
 
 def configure() -> str:
-    """Adds the CPU fusion and scheduler flags to XLA_FLAGS where this jaxlib has them (a flag
-    already named in XLA_FLAGS is left as set); returns XLA_FLAGS."""
+    """Adds the CPU fusion and scheduler flags to XLA_FLAGS on the jaxlib versions that need
+    them, jaxlib 0.10 (a flag already named in XLA_FLAGS is left as set); returns XLA_FLAGS."""
     flags = os.environ.get("XLA_FLAGS", "")
     version = _jaxlib_version()
     wanted = [(CPU_FUSION_FLAG, (0, 0) < version < (0, 11)),
