@@ -21,7 +21,8 @@
 # .cache/xla here): a stage run again on the same machine skips the compiles it finished.
 # Extra flags: PHYS_ARGS (e.g. "--stage-barriers --max-contact-points 32"), PHYS_STEPS (timed scan
 # length, default 25), PHYS_SCENES (default the 12 task scenes), ENV_ARGS (bench_env.py flags,
-# e.g. "--stage-barriers"), FUSION_ARGS (diag_step_fusion.py flags in place of the default
+# e.g. "--stage-barriers"), TRAIN_ARGS (bench_train.py overrides, e.g. "--net.dtype bfloat16", with
+# TRAIN_TAG a suffix for its output names, e.g. _bf16), FUSION_ARGS (diag_step_fusion.py flags in place of the default
 # "--batches 16384 4096 1024 --variants stock fused --check-steps 2 --repeats 3"), FLAGS_ARGS (diag_xla_flags.py flags, e.g. "--scene Jaco_Door").
 # A stage killed at its limit keeps what it wrote (bench_physics writes after every scene).
 # Tracing and compiling take most of a stage's time (BENCHMARKS.md): give physics and env >= 540 s.
@@ -51,11 +52,11 @@ for s in $STAGES; do
                  --scenes ${PHYS_SCENES:-Jaco_Lift Jaco_Door Jaco_Wipe IIWA_Lift IIWA_Door IIWA_Wipe \
                  Kinova3_Lift Kinova3_Door Kinova3_Wipe Sawyer_Lift Sawyer_Door Sawyer_Wipe} ;;
     env)     run env "${T_ENV:-240}" $PY benchmarks/bench_env.py --batch 8196 --steps 20 ${ENV_ARGS:-} --out "$OUT_DIR/bench_env" ;;
-    train)   run train "${T_TRAIN:-360}" $PY benchmarks/bench_train.py --exp multi_osc --num-envs 8196 \
-                 --iterations 2 --out "$OUT_DIR/bench_train"
-             [ -f "$OUT_DIR/bench_env.json" ] && [ -f "$OUT_DIR/bench_train.json" ] && $PY benchmarks/physics_ratio.py \
-                 --train "$OUT_DIR/bench_train.json" --physics "$OUT_DIR/bench_env.json" \
-                 --out "$OUT_DIR/train_ratio_env.json" | tee -a "$OUT_DIR/suite.log" ;;
+    train)   run "train${TRAIN_TAG:-}" "${T_TRAIN:-360}" $PY benchmarks/bench_train.py --exp multi_osc --num-envs 8196 \
+                 --iterations 2 ${TRAIN_ARGS:-} --out "$OUT_DIR/bench_train${TRAIN_TAG:-}"
+             [ -f "$OUT_DIR/bench_env.json" ] && [ -f "$OUT_DIR/bench_train${TRAIN_TAG:-}.json" ] && $PY benchmarks/physics_ratio.py \
+                 --train "$OUT_DIR/bench_train${TRAIN_TAG:-}.json" --physics "$OUT_DIR/bench_env.json" \
+                 --out "$OUT_DIR/train_ratio_env${TRAIN_TAG:-}.json" | tee -a "$OUT_DIR/suite.log" ;;
     trainphys) run trainphys "${T_TRAINPHYS:-540}" $PY benchmarks/bench_physics.py --batches 683 --steps 25 \
                  --compile-threads 16 --max-contact-points 32 --c-steps 200 --out "$OUT_DIR/physics_groups" \
                  --scenes Jaco_Lift Jaco_Door Jaco_Wipe IIWA_Lift IIWA_Door IIWA_Wipe \
