@@ -1,14 +1,18 @@
 """Policy/value network throughput: forward pass and PPO-loss gradient, per model family.
 
-    make bench-nets                                   # GPU: 8192 worlds x N_MAX nodes, 20 iters
+    make bench-nets                                   # GPU: 8196 worlds (12 groups) x N_MAX nodes
     make bench-nets ARGS="--dtype bfloat16"           # bf16 matmuls
-    .venv/bin/python benchmarks/bench_networks.py --tiny --batch 8 --iters 1   # CPU smoke run
+    .venv/bin/python benchmarks/bench_networks.py --tiny --batch 8 --groups 2 --iters 1   # CPU smoke
 
 For each family it times (after compiling and `--warmup` calls) the jitted forward of policy and
 value together, the policy alone with and without its morphology cache (a rollout step), and
 the jitted value-and-grad of a PPO-like loss (clipped surrogate + value loss - entropy bonus)
 over one batch; it reports worlds/s, nodes/s, compile seconds and parameter counts, prints a
-table and writes <out>/bench_networks.json and .md.
+table and writes <out>/bench_networks.json and .md. The batch is `--groups` groups of one
+morphology each (a multi_osc minibatch: every world of a group has the same context except the
+object node's row), and the policy and the grad are timed a second time with the networks'
+`shared=True` (hypernetworks once per group, what PPO runs) on the same batch seen as
+[groups, worlds].
 """
 
 from __future__ import annotations
@@ -45,13 +49,15 @@ TINY = dict(
     film_hidden=(16,),
 )
 # graph.F_OBS / graph.F_CTX of the env (not imported: this script needs no mujoco).
-DEFAULT_F_OBS, DEFAULT_F_CTX = 54, 32
+DEFAULT_F_OBS, DEFAULT_F_CTX = 50, 36
 NUM_TASKS = 3
 
 
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    p.add_argument("--batch", type=int, default=8192, help="worlds per call (default 8192)")
+    p.add_argument("--batch", type=int, default=8196, help="worlds per call (default 8196)")
+    p.add_argument("--groups", type=int, default=12,
+                   help="morphology groups in the batch (default 12, as multi_osc; must divide --batch)")
     p.add_argument("--iters", type=int, default=20, help="timed calls per measurement")
     p.add_argument("--warmup", type=int, default=2, help="untimed calls after compiling")
     p.add_argument("--out", default="runs/bench_networks", help="directory for the JSON and md")
@@ -73,14 +79,18 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
         p.error(f"unknown family {which}; valid choices: {', '.join(FAMILIES)}")
     if args.batch <= 0 or args.iters <= 0 or args.warmup < 0:
         p.error("--batch and --iters must be positive, --warmup >= 0")
+    if args.groups <= 0 or args.batch % args.groups:
+        p.error(f"--groups must be positive and divide --batch={args.batch}, got {args.groups}")
     args.families = names
     return args
 
 
-def make_batch(key: jax.Array, b: int, n_max: int, f_obs: int, f_ctx: int) -> Obs:
+def make_batch(key: jax.Array, b: int, n_max: int, f_obs: int, f_ctx: int, groups: int = 1) -> Obs:
     """Random worlds in the padded layout: base, 7 joints, hand, object, then padding.
 
-    Half the worlds use JNT action slots (joint slot 0 + gripper), half OSC (hand 0..6).
+    `groups` contiguous groups of worlds share context and task (the object node's context row
+    is each world's own). Half the worlds use JNT action slots (joint slot 0 + gripper), half
+    OSC (hand 0..6).
     """
     real = min(10, n_max)
     k_tok, k_ctx, k_task = jax.random.split(key, 3)
@@ -88,7 +98,9 @@ def make_batch(key: jax.Array, b: int, n_max: int, f_obs: int, f_ctx: int) -> Ob
     node_mask = jnp.broadcast_to(node < real, (b, n_max))
     types = jnp.select([node == 0, node < real - 2, node == real - 2], [0, 1, 2], 3)
     one_hot = jax.nn.one_hot(types, 4)
-    ctx = jax.random.normal(k_ctx, (b, n_max, f_ctx)).at[..., :4].set(one_hot)
+    ctx = jax.random.normal(k_ctx, (b, n_max, f_ctx))
+    first = jnp.repeat(ctx.reshape((groups, b // groups) + ctx.shape[1:])[:, 0], b // groups, axis=0)
+    ctx = jnp.where((node == real - 1)[:, None], ctx, first).at[..., :4].set(one_hot)
     keep = node_mask[..., None]
     jnt = (node[:, None] >= 1) & (node[:, None] < real - 2) & (jnp.arange(A_SLOT) == 0)
     jnt = jnt | ((node[:, None] == real - 2) & (jnp.arange(A_SLOT) == A_SLOT - 1))
@@ -99,13 +111,20 @@ def make_batch(key: jax.Array, b: int, n_max: int, f_obs: int, f_ctx: int) -> Ob
         context=jnp.where(keep, ctx, 0.0),
         node_mask=node_mask,
         act_mask=jnp.where(use_jnt, jnt, osc),
-        task_id=jax.random.randint(k_task, (b,), 0, NUM_TASKS),
+        task_id=jnp.repeat(jax.random.randint(k_task, (groups,), 0, NUM_TASKS), b // groups),
         robot_id=jnp.arange(b, dtype=jnp.int32) % 4,
     )
 
 
-def ppo_like_loss(nets, params, obs, action, old_log_prob, advantage, target):
-    """Clipped surrogate + 0.5 value MSE - 0.01 entropy, as in a PPO minibatch step."""
+def ppo_like_loss(nets, params, obs, action, old_log_prob, advantage, target, groups=0):
+    """Clipped surrogate + 0.5 value MSE - 0.01 entropy, as in a PPO minibatch step (groups:
+    the networks see the batch as [groups, worlds] with shared=True)."""
+    if groups:
+        obs, action, old_log_prob, advantage, target = jax.tree_util.tree_map(
+            lambda x: x.reshape((groups, -1) + x.shape[1:]),
+            (obs, action, old_log_prob, advantage, target))
+        return ppo_like_loss(_Shared(nets), params, obs, action, old_log_prob,
+                             advantage, target)
     mean, log_std = nets.policy_apply(params, obs)
     lp = distributions.log_prob(mean, log_std, action, obs.act_mask)
     ratio = jnp.exp(lp - old_log_prob)
@@ -113,6 +132,19 @@ def ppo_like_loss(nets, params, obs, action, old_log_prob, advantage, target):
     value = nets.value_apply(params, obs)
     ent = distributions.entropy(log_std, obs.act_mask)
     return -jnp.mean(surrogate) + 0.5 * jnp.mean(jnp.square(value - target)) - 0.01 * jnp.mean(ent)
+
+
+class _Shared:
+    """nets with shared=True on every apply."""
+
+    def __init__(self, nets):
+        self.nets = nets
+
+    def policy_apply(self, params, obs):
+        return self.nets.policy_apply(params, obs, shared=True)
+
+    def value_apply(self, params, obs):
+        return self.nets.value_apply(params, obs, shared=True)
 
 
 def _time(fn, args: tuple, iters: int, warmup: int) -> tuple[float, float]:
@@ -137,8 +169,8 @@ def bench_family(name: str, args: argparse.Namespace) -> dict[str, Any]:
     nets = make_networks(cfg, f_obs=args.f_obs, f_ctx=args.f_ctx, num_tasks=NUM_TASKS)
     # unsafe_rbg: cheap to compile and to run; the RNG only makes inputs and initial params.
     key_obs, key_init, key_act = jax.random.split(jax.random.key(0, impl="unsafe_rbg"), 3)
-    obs = jax.jit(make_batch, static_argnums=(1, 2, 3, 4))(
-        key_obs, args.batch, args.n_max, args.f_obs, args.f_ctx
+    obs = jax.jit(make_batch, static_argnums=(1, 2, 3, 4, 5))(
+        key_obs, args.batch, args.n_max, args.f_obs, args.f_ctx, args.groups
     )
     params = jax.jit(nets.init)(key_init, obs)
     counts = nets.param_counts(params)
@@ -159,6 +191,12 @@ def bench_family(name: str, args: argparse.Namespace) -> dict[str, Any]:
     grad_args = (params, obs, *rollout_like(mean, log_std, obs.act_mask, key_act))
 
     grad_first, grad_s = _time(grad, grad_args, args.iters, args.warmup)
+    g = args.groups
+    grad_shared = jax.jit(jax.value_and_grad(lambda p, *a: ppo_like_loss(nets, p, *a, groups=g)))
+    grad_shared_first, grad_shared_s = _time(grad_shared, grad_args, args.iters, args.warmup)
+    in_groups = lambda o: jax.tree_util.tree_map(lambda x: x.reshape((g, -1) + x.shape[1:]), o)
+    policy_shared = jax.jit(lambda p, o: nets.policy_apply(p, in_groups(o), shared=True))
+    _, pol_shared_s = _time(policy_shared, (params, obs), args.iters, args.warmup)
     # A rollout step needs only the policy; with the morphology cache (built once per rollout)
     # it skips the hypernetwork and FiLM work.
     policy = jax.jit(nets.policy_apply)
@@ -188,6 +226,10 @@ def bench_family(name: str, args: argparse.Namespace) -> dict[str, Any]:
         "grad_worlds_per_s": args.batch / grad_s,
         "grad_compile_s": grad_first,
         "grad_finite": finite,
+        "policy_shared_ms": 1e3 * pol_shared_s,
+        "grad_shared_ms": 1e3 * grad_shared_s,
+        "grad_shared_worlds_per_s": args.batch / grad_shared_s,
+        "grad_shared_compile_s": grad_shared_first,
     }
 
 
@@ -215,18 +257,21 @@ def to_markdown(result: dict[str, Any]) -> str:
         f"dtype {a['dtype']}, {a['iters']} timed iters{' (tiny configs)' if a['tiny'] else ''}.",
         "Forward = policy + value; grad = value_and_grad of a PPO-like loss over the batch.",
         "",
-        "Policy = policy_apply alone (a rollout step); cached = with policy_cache built beforehand.",
+        "Policy = policy_apply alone (a rollout step); cached = with policy_cache built beforehand;",
+        f"shared = the batch as [{a['groups']} groups, worlds] with shared=True (what PPO runs).",
         "",
         "| family | params policy | params value | fwd ms | fwd worlds/s | policy ms "
-        "| policy cached ms | grad ms | grad worlds/s | compile fwd s | compile grad s |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "| policy cached ms | policy shared ms | grad ms | grad worlds/s | grad shared ms "
+        "| grad shared worlds/s | compile fwd s | compile grad s |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in result["results"]:
         lines.append(
             f"| {r['family']} | {r['params_policy']:,} | {r['params_value']:,} "
             f"| {r['forward_ms']:.2f} | {r['forward_worlds_per_s']:,.0f} "
-            f"| {r['policy_ms']:.2f} | {r['policy_cached_ms']:.2f} "
+            f"| {r['policy_ms']:.2f} | {r['policy_cached_ms']:.2f} | {r['policy_shared_ms']:.2f} "
             f"| {r['grad_ms']:.2f} | {r['grad_worlds_per_s']:,.0f} "
+            f"| {r['grad_shared_ms']:.2f} | {r['grad_shared_worlds_per_s']:,.0f} "
             f"| {r['forward_compile_s']:.1f} | {r['grad_compile_s']:.1f} |"
         )
     return "\n".join(lines) + "\n"
@@ -243,8 +288,9 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         print(
             f"{name:15s} params {r['params_total']:>10,}  fwd {r['forward_ms']:9.2f} ms "
             f"({r['forward_worlds_per_s']:>12,.0f} worlds/s)  policy {r['policy_ms']:8.2f}"
-            f" / cached {r['policy_cached_ms']:8.2f} ms  grad {r['grad_ms']:9.2f} ms "
-            f"({r['grad_worlds_per_s']:>12,.0f} worlds/s)  compile {r['forward_compile_s']:.1f}/"
+            f" / cached {r['policy_cached_ms']:8.2f} / shared {r['policy_shared_ms']:8.2f} ms"
+            f"  grad {r['grad_ms']:9.2f} / shared {r['grad_shared_ms']:9.2f} ms "
+            f"({r['grad_worlds_per_s']:>12,.0f} / {r['grad_shared_worlds_per_s']:>12,.0f} worlds/s)  compile {r['forward_compile_s']:.1f}/"
             f"{r['grad_compile_s']:.1f} s",
             flush=True,
         )

@@ -313,6 +313,21 @@ def test_per_world_model_drives_dynamics_and_is_resampled_on_reset(toy):
     assert not np.allclose(np.asarray(s3.groups[1].info["model"]["body_mass"]), mass)
 
 
+def test_group_worlds_share_context_except_the_object_row(toy):
+    """What ppo.morphology_groups assumes of a group (train.MjxEnv.groups_share_context): its
+    worlds' context, node mask and task id are the same except the object node's context row,
+    which a per-world model (Lift's sampled cube, here the sampled masses) may change."""
+    _, envs, _, _, reset, _ = toy
+    s = reset(jax.random.PRNGKey(4))
+    for gs, env in zip(s.groups, (envs["osc"], envs["jnt"])):
+        others = np.delete(np.asarray(gs.obs.context), env.graph.object_node, axis=1)
+        np.testing.assert_array_equal(others, np.broadcast_to(others[:1], others.shape))
+        for x in (gs.obs.node_mask, gs.obs.task_id):
+            np.testing.assert_array_equal(np.asarray(x), np.broadcast_to(np.asarray(x)[:1], x.shape))
+    obj_rows = np.asarray(s.groups[1].obs.context[:, envs["jnt"].graph.object_node])
+    assert np.ptp(obj_rows, axis=0).max() > 1e-3  # the exception is real in this group
+
+
 def test_bad_config_rejected():
     with pytest.raises(ValueError, match="unknown control 'ik'; valid: osc, jnt"):
         env_lib.EnvConfig(control="ik")

@@ -7,6 +7,7 @@ forward once and shares them across tests.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 
 import jax
@@ -224,6 +225,51 @@ def test_morphology_cache_matches_direct_call():
     assert jax.tree_util.tree_structure(value_cache) == jax.tree_util.tree_structure(pc)
     assert pc["embed"][0].shape == (len(REAL_NODES), N_LARGE, F_OBS, family.nets.config.d_model)
     assert pc["film"][0].shape == (len(REAL_NODES), family.nets.config.d_model)
+
+
+def _grouped_obs(seed: int, m: int = 3) -> Obs:
+    """[2 groups, m worlds] of make_obs' first two worlds (10 and 7 real nodes): the worlds of a
+    group share context, masks and task, except the object node's context row and the tokens."""
+    rng = np.random.default_rng(seed)
+    base = make_obs(seed, real=REAL_NODES[:2], task_id=np.array([0, 2]))
+    obs = jax.tree_util.tree_map(lambda x: np.repeat(np.asarray(x)[:, None], m, axis=1), base)
+    tokens = rng.normal(size=obs.tokens.shape).astype(np.float32) * obs.node_mask[..., None]
+    context = obs.context.copy()
+    for g, r in enumerate(REAL_NODES[:2]):
+        context[g, :, r - 1, 4:] = rng.normal(size=(m, F_CTX - 4))  # per-world object row
+    return jax.tree_util.tree_map(jnp.asarray, obs.replace(tokens=tokens, context=context))
+
+
+def test_shared_morphology_matches_per_world(family):
+    """policy_apply/value_apply with shared=True (hypernetworks once per group, the object node
+    once per world) give the per-world outputs and gradients, object rows differing; a group
+    whose worlds differ elsewhere breaks the precondition, and the outputs then differ."""
+    nets = family.nets
+    keys = iter(jax.random.split(jax.random.key(40), 400))
+    params = jax.tree_util.tree_map(  # every weight non-zero: the HN generators start at 0
+        lambda x: x + 0.1 * jax.random.normal(next(keys), x.shape), family.params)
+    obs = _grouped_obs(41)
+
+    @functools.partial(jax.jit, static_argnums=2)
+    def run(p, o, shared):
+        def f(p):
+            mean, _ = nets.policy_apply(p, o, shared=shared)
+            value = nets.value_apply(p, o, shared=shared)
+            return jnp.sum(jnp.sin(mean)) + jnp.sum(jnp.square(value)), (mean, value)
+        return jax.value_and_grad(f, has_aux=True)(p)
+
+    (_, (mean, value)), grads = run(params, obs, False)
+    (_, (mean_s, value_s)), grads_s = run(params, obs, True)
+    assert mean.shape == mean_s.shape == (2, 3, N_SMALL, A_SLOT) and value_s.shape == (2, 3)
+    np.testing.assert_allclose(mean_s, mean, rtol=1e-5, atol=1e-5)
+    np.testing.assert_allclose(value_s, value, rtol=1e-5, atol=1e-5)
+    for g, g_s in zip(jax.tree_util.tree_leaves(grads), jax.tree_util.tree_leaves(grads_s)):
+        np.testing.assert_allclose(g_s, g, rtol=1e-4, atol=1e-4 * (1.0 + float(jnp.max(jnp.abs(g)))))
+    if family.name != "metamorph":  # no hypernetwork: nothing is shared
+        broken = obs.replace(context=obs.context.at[0, 1, 2, 5].add(1.0))  # a joint row
+        (_, (mean_b, _)), _ = run(params, broken, False)
+        (_, (mean_bs, _)), _ = run(params, broken, True)
+        assert float(jnp.max(jnp.abs(mean_bs[0, 1] - mean_b[0, 1]))) > 1e-4
 
 
 def _permute_real_nodes(obs: Obs, perms) -> Obs:
@@ -481,7 +527,7 @@ def test_bench_networks_cpu_smoke(tmp_path):
     bench = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(bench)
     out = tmp_path / "bench"
-    bench.main(["--tiny", "--batch", "4", "--iters", "1", "--warmup", "0", "--families", "metamorph", "--out", str(out)])
+    bench.main(["--tiny", "--batch", "4", "--groups", "2", "--iters", "1", "--warmup", "0", "--families", "metamorph", "--out", str(out)])
     result = json.loads((out / "bench_networks.json").read_text())
     (row,) = result["results"]
     assert row["family"] == "metamorph" and row["grad_finite"]

@@ -6,6 +6,7 @@ the tests exercise PPO rather than the Transformer and compile in seconds.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import os
@@ -51,12 +52,14 @@ class TinyNets:
     def _mlp(self, p, x):
         return jnp.tanh(x @ p["l1"]["w"] + p["l1"]["b"]) @ p["l2"]["w"] + p["l2"]["b"]
 
-    def policy_apply(self, params, obs):
+    def policy_apply(self, params, obs, shared=False):
+        del shared  # per world either way: any leading dims
         mean = self._mlp(params["policy"], self._features(obs))
         mean = mean.reshape(mean.shape[:-1] + (layout.N_MAX, layout.A_SLOT))
         return mean, jnp.broadcast_to(params["policy"]["log_std"], mean.shape)
 
-    def value_apply(self, params, obs):
+    def value_apply(self, params, obs, shared=False):
+        del shared
         return self._mlp(params["value"], self._features(obs))[..., 0]
 
 
@@ -123,10 +126,10 @@ def test_gae_hand_computed_truncation_bootstraps():
 class FixedNets:
     """policy/value outputs read straight from params (for hand-computed losses)."""
 
-    def policy_apply(self, params, obs):
+    def policy_apply(self, params, obs, shared=False):
         return params["mean"], jnp.broadcast_to(params["log_std"], params["mean"].shape)
 
-    def value_apply(self, params, obs):
+    def value_apply(self, params, obs, shared=False):
         return params["value"]
 
 
@@ -184,6 +187,46 @@ def test_ppo_loss_hand_computed(value_clip):
     if value_clip is not None:
         # Sample 0's value moved 0.9 towards its target 1.0: clipped to 0.2, error 0.8^2 is used.
         assert err[0] == pytest.approx(0.64, rel=1e-5)
+    # The same samples as a [2 groups, 2] minibatch (shared morphologies): the same loss, the
+    # advantages standardised over all four.
+    two = lambda x: jnp.reshape(x, (2, 2) + np.shape(x)[1:])
+    grouped = ppo.ppo_loss({"mean": two(mean), "log_std": log_std, "value": two(value)},
+                           FixedNets(), None, jax.tree_util.tree_map(two, batch), cfg, shared=True)
+    np.testing.assert_allclose(grouped[0], total, rtol=1e-5)
+    np.testing.assert_allclose(grouped[1]["loss/clip_fraction"], 0.5, rtol=1e-6)
+
+
+def test_minibatches_stratified_by_group():
+    """groups=G: each minibatch holds an equal share of every group's samples, every sample
+    once per epoch; groups=1 draws the samples of groups=0 (one permutation of all)."""
+    m, nmb, g = 24, 2, 3
+    data = {"i": jnp.arange(m), "x": jnp.arange(2 * m).reshape(m, 2)}
+    key = jax.random.PRNGKey(5)
+    mb = ppo.minibatches(data, key, nmb, groups=g)
+    assert mb["i"].shape == (nmb, g, m // (g * nmb)) and mb["x"].shape == (nmb, g, m // (g * nmb), 2)
+    ids = np.asarray(mb["i"])
+    assert sorted(ids.ravel().tolist()) == list(range(m))
+    np.testing.assert_array_equal(ids // (m // g), np.broadcast_to(np.arange(g)[None, :, None], ids.shape))
+    np.testing.assert_array_equal(np.asarray(mb["x"])[..., 0], 2 * ids)  # rows stay together
+    other = np.asarray(ppo.minibatches(data, jax.random.PRNGKey(6), nmb, groups=g)["i"])
+    assert not np.array_equal(other, ids)
+    flat = ppo.minibatches(data, key, nmb)
+    np.testing.assert_array_equal(np.asarray(ppo.minibatches(data, key, nmb, groups=1)["i"])[:, 0],
+                                  np.asarray(flat["i"]))
+
+
+def test_morphology_groups():
+    cfg = PPOConfig(num_envs=8, unroll_length=2, num_minibatches=2)
+    two = Reacher(groups=(("Sawyer", "lift", "osc", 4), ("Jaco", "door", "jnt", 4)))
+    assert ppo.morphology_groups(two, cfg) == 2
+    assert ppo.morphology_groups(two, dataclasses.replace(cfg, share_morphology=False)) == 0
+    uneven = Reacher(groups=(("Sawyer", "lift", "osc", 5), ("Jaco", "door", "jnt", 3)))
+    assert ppo.morphology_groups(uneven, cfg) == 0
+
+    class Plain:  # an env that does not declare groups_share_context
+        num_envs = 8
+
+    assert ppo.morphology_groups(Plain(), cfg) == 0
 
 
 # ----------------------------------------------------------------------------- normaliser

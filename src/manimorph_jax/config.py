@@ -126,6 +126,12 @@ class PPOConfig:
       normalize_observations: running mean/std of the node tokens, per node slot.
       obs_clip: clip of the normalised tokens.
       normalize_advantages: per-minibatch advantage standardisation.
+      share_morphology: where the env's groups are of equal size and their worlds share one
+        morphology (`groups_share_context`: the envs here), the networks' context-only parts
+        (hypernetworks) run once per group instead of once per world (Networks.policy_apply's
+        `shared`), in rollouts and updates; each minibatch then holds an equal share of every
+        group's samples (stratified). Same function, less work; False: per world, minibatches
+        drawn from all samples at once.
     """
 
     num_envs: int = 3072
@@ -146,6 +152,7 @@ class PPOConfig:
     normalize_observations: bool = True
     obs_clip: float = 10.0
     normalize_advantages: bool = True
+    share_morphology: bool = True
 
     def __post_init__(self):
         if self.lr_schedule not in LR_SCHEDULES:

@@ -21,6 +21,7 @@ one device this is a no-op.
 
 from __future__ import annotations
 
+import functools
 import time
 from collections.abc import Callable
 from typing import Any, NamedTuple, Protocol
@@ -51,7 +52,8 @@ class Env(Protocol):
 
 
 class Networks(Protocol):
-    """`manimorph_jax.networks.make_networks(...)`'s result."""
+    """`manimorph_jax.networks.make_networks(...)`'s result (its applies also take
+    `shared=True`, which PPO passes only where morphology_groups finds groups)."""
 
     def init(self, key: jax.Array, obs: layout.Obs) -> Any: ...
 
@@ -237,14 +239,35 @@ def _rollout_scan(env, policy, env_state, episode, key, unroll_length):
     return env_state, episode, traj, finished, env_means
 
 
+def morphology_groups(env: Env, cfg: PPOConfig) -> int:
+    """How many groups of one shared morphology the env's world batch splits into (contiguous,
+    of equal size), for Networks.policy_apply's `shared`; 0 where none may be assumed
+    (cfg.share_morphology off, an env without `groups_share_context`, unequal groups)."""
+    if not cfg.share_morphology or not getattr(env, "groups_share_context", False):
+        return 0
+    sizes = [size for _, _, size in env.parts()] if hasattr(env, "parts") else [env.num_envs]
+    return len(sizes) if len(set(sizes)) == 1 else 0
+
+
+def apply_grouped(fn: Callable[..., Any], obs: layout.Obs, groups: int) -> Any:
+    """fn(obs) with obs [B, ...] seen as [groups, B / groups, ...] and fn called with
+    shared=True (Networks.policy_apply / value_apply); the outputs come back as [B, ...].
+    groups == 0: fn(obs) as it is."""
+    if not groups:
+        return fn(obs)
+    split = lambda x: x.reshape((groups, x.shape[0] // groups) + x.shape[1:])
+    out = fn(jax.tree.map(split, obs), shared=True)
+    return jax.tree.map(lambda x: x.reshape((-1,) + x.shape[2:]), out)
+
+
 def _policy(nets: "Networks", cfg: PPOConfig, params, normalizer,
-            rows: tuple[int, int] | None = None):
+            rows: tuple[int, int] | None = None, groups: int = 0):
     """(obs, key) -> (action, log_prob) of the current policy (see distributions.sample on
-    `rows`: this batch's rows of noise drawn for a larger one)."""
+    `rows`: this batch's rows of noise drawn for a larger one; groups: apply_grouped)."""
 
     def act(obs, key):
         nobs = normalize_obs(obs, normalizer, cfg.obs_clip) if cfg.normalize_observations else obs
-        mean, log_std = nets.policy_apply(params, nobs)
+        mean, log_std = apply_grouped(functools.partial(nets.policy_apply, params), nobs, groups)
         action = distributions.sample(key, mean, log_std, rows=rows)
         return action, distributions.log_prob(mean, log_std, action, obs.act_mask)
 
@@ -258,7 +281,8 @@ def _part_rollout(sub: Env, nets: "Networks", cfg: PPOConfig, offset: int, size:
     cfg.num_envs worlds and sliced, so the samples equal a whole-batch rollout's."""
     _, k_roll, _ = jax.random.split(key, 3)
     episode = jax.tree.map(lambda x: x[offset:offset + size], episode)
-    policy = _policy(nets, cfg, params, normalizer, rows=(offset, cfg.num_envs))
+    policy = _policy(nets, cfg, params, normalizer, rows=(offset, cfg.num_envs),
+                     groups=morphology_groups(sub, cfg))
     return _rollout_scan(sub, policy, state, episode, k_roll, cfg.unroll_length)
 
 
@@ -414,8 +438,12 @@ def ppo_loss(
     normalizer: running_statistics.RunningStatisticsState,
     batch: Batch,
     cfg: PPOConfig,
+    shared: bool = False,
 ) -> tuple[jax.Array, dict[str, jax.Array]]:
     """PPO's clipped surrogate + value loss - entropy bonus on one minibatch.
+
+    shared: the minibatch is [G, m] (groups x samples), each group one shared morphology
+    (Networks.policy_apply); the loss is the same mean over all G * m samples.
 
     loss = -mean(min(r A, clip(r, 1 - eps, 1 + eps) A))
            + value_coef * 0.5 * mean(max((v - R)^2, (v_old + clip(v - v_old, +-eps_v) - R)^2))
@@ -429,7 +457,8 @@ def ppo_loss(
     obs = batch.obs
     if cfg.normalize_observations:
         obs = normalize_obs(obs, normalizer, cfg.obs_clip)
-    mean, log_std = nets.policy_apply(params, obs)
+    kw = {"shared": True} if shared else {}  # networks without the keyword stay usable
+    mean, log_std = nets.policy_apply(params, obs, **kw)
     log_prob = distributions.log_prob(mean, log_std, batch.action, batch.obs.act_mask)
     log_ratio = log_prob - batch.log_prob
     ratio = jnp.exp(log_ratio)
@@ -439,7 +468,7 @@ def ppo_loss(
     surrogate = jnp.minimum(ratio * adv, jnp.clip(ratio, 1.0 - cfg.clip_eps, 1.0 + cfg.clip_eps) * adv)
     policy_loss = -surrogate.mean()
 
-    value = nets.value_apply(params, obs)
+    value = nets.value_apply(params, obs, **kw)
     value_err = jnp.square(value - batch.target)
     if cfg.value_clip_eps is not None:
         clipped = batch.value + jnp.clip(value - batch.value, -cfg.value_clip_eps, cfg.value_clip_eps)
@@ -470,6 +499,30 @@ def make_optimizer(cfg: PPOConfig) -> tuple[optax.GradientTransformation, optax.
     return tx, schedule
 
 
+def minibatches(data: Any, key: jax.Array, num_minibatches: int, groups: int = 0) -> Any:
+    """One epoch's shuffled minibatches of `data` (leaves [M, ...]).
+
+    groups == 0: a permutation of all M samples, as [num_minibatches, M / num_minibatches, ...].
+    groups == G: data is G contiguous groups of M / G samples; each group is permuted on its
+    own and every minibatch holds M / (G * num_minibatches) samples of each group:
+    [num_minibatches, G, M / (G * num_minibatches), ...]. G == 1 gives the samples of
+    groups == 0 (the same permutation).
+    """
+    m = jax.tree.leaves(data)[0].shape[0]
+    if not groups:
+        perm = jax.random.permutation(key, m)
+        return jax.tree.map(lambda x: x[perm].reshape((num_minibatches, -1) + x.shape[1:]), data)
+    per = m // groups
+    if groups == 1:
+        idx = jax.random.permutation(key, m)[None]
+    else:
+        idx = jax.vmap(lambda k: jax.random.permutation(k, per))(jax.random.split(key, groups))
+        idx = idx + per * jnp.arange(groups)[:, None]
+    # [G, per] -> [G, nmb, per / nmb] -> [nmb, G, per / nmb]
+    pick = lambda x: jnp.swapaxes(x[idx].reshape((groups, num_minibatches, -1) + x.shape[1:]), 0, 1)
+    return jax.tree.map(pick, data)
+
+
 def sgd_epoch(
     carry: tuple[Any, Any],
     key: jax.Array,
@@ -480,6 +533,7 @@ def sgd_epoch(
     optimizer: optax.GradientTransformation,
     cfg: PPOConfig,
     constrain: Callable[[Any], Any] = lambda x: x,
+    groups: int = 0,
 ) -> tuple[tuple[Any, Any], dict[str, jax.Array]]:
     """One epoch: shuffle `data` [M] and take `cfg.num_minibatches` Adam steps.
 
@@ -489,19 +543,19 @@ def sgd_epoch(
       data: Batch [M].
       nets, normalizer, optimizer, cfg: fixed for the epoch.
       constrain: sharding constraint applied to each minibatch (identity on one device).
+      groups: 0, or G groups of one shared morphology each (morphology_groups): the
+        minibatches are then [G, m] (`minibatches`) and the networks run with shared=True.
 
     Returns:
       ((params, opt_state), metrics averaged over the minibatches).
     """
-    m = data.action.shape[0]
-    perm = jax.random.permutation(key, m)
-    shuffled = jax.tree.map(lambda x: x[perm].reshape((cfg.num_minibatches, -1) + x.shape[1:]), data)
+    shuffled = minibatches(data, key, cfg.num_minibatches, groups)
 
     def sgd_step(carry, minibatch):
         params, opt_state = carry
         minibatch = constrain(minibatch)
         (_, metrics), grads = jax.value_and_grad(ppo_loss, has_aux=True)(
-            params, nets, normalizer, minibatch, cfg
+            params, nets, normalizer, minibatch, cfg, bool(groups)
         )
         metrics["loss/grad_norm"] = jnp.sqrt(sum(jnp.sum(jnp.square(g)) for g in jax.tree.leaves(grads)))
         updates, opt_state = optimizer.update(grads, opt_state, params)
@@ -603,21 +657,30 @@ def make_train_fns(
     batch_sharding = NamedSharding(mesh, P(BATCH_AXIS))
     traces: dict[str, int] = {}
     parts = tuple(env.parts()) if split and hasattr(env, "parts") else ()
+    groups = morphology_groups(env, cfg)
+    # The update's minibatches are [G, m] with shared morphologies where the groups' samples
+    # split evenly into minibatches (and over the devices); else [G * m] drawn from all.
+    per_minibatch = cfg.steps_per_iteration // max(groups, 1) // cfg.num_minibatches
+    update_groups = groups if groups and (cfg.steps_per_iteration // groups) % cfg.num_minibatches == 0 \
+        and per_minibatch % n_dev == 0 else 0
 
     def constrain_batch(tree):
         if n_dev == 1:
             return tree
+        if update_groups:  # [G, m] minibatches: the samples axis over the devices
+            spec = lambda x: NamedSharding(mesh, P(None, BATCH_AXIS) if jnp.ndim(x) >= 2 else P())
+            return jax.lax.with_sharding_constraint(tree, jax.tree.map(spec, tree))
         return jax.lax.with_sharding_constraint(tree, _batch_shardings(tree, mesh))
 
     def policy_fn(params, normalizer, rows: tuple[int, int] | None = None):
-        return _policy(nets, cfg, params, normalizer, rows)
+        return _policy(nets, cfg, params, normalizer, rows, groups)
 
     def values_of(params, normalizer, obs):
         """V over [T, B] observations, one time step at a time to bound memory."""
 
         def one(o):
             o = normalize_obs(o, normalizer, cfg.obs_clip) if cfg.normalize_observations else o
-            return nets.value_apply(params, o)
+            return apply_grouped(functools.partial(nets.value_apply, params), o, groups)
 
         return jax.lax.map(one, obs)
 
@@ -645,7 +708,7 @@ def make_train_fns(
         )
         epoch = lambda carry, k: sgd_epoch(
             carry, k, data, nets=nets, normalizer=normalizer, optimizer=optimizer, cfg=cfg,
-            constrain=constrain_batch,
+            constrain=constrain_batch, groups=update_groups,
         )
         (params, opt_state), sgd_metrics = jax.lax.scan(
             epoch, (ts.params, ts.opt_state), jax.random.split(k_sgd, cfg.num_epochs)
@@ -902,12 +965,11 @@ def eval_episodes(env: Env, nets: Networks, cfg: PPOConfig, episode_length: int,
     action for `episode_length` steps. Returns per-world (return, success, length, task id):
     reward counts until the first termination or truncation, and success means the env's
     "success" metric was set at some step of the episode."""
-    act = lambda obs: distributions.mode(
-        nets.policy_apply(
-            params,
-            normalize_obs(obs, normalizer, cfg.obs_clip) if cfg.normalize_observations else obs,
-        )[0]
-    )
+    groups = morphology_groups(env, cfg)
+    act = lambda obs: distributions.mode(apply_grouped(
+        functools.partial(nets.policy_apply, params),
+        normalize_obs(obs, normalizer, cfg.obs_clip) if cfg.normalize_observations else obs,
+        groups)[0])
 
     def step(carry, _):
         state, alive, ret, success, length = carry
@@ -982,6 +1044,7 @@ __all__ = [
     "TrainFns",
     "TrainState",
     "Transition",
+    "apply_grouped",
     "compute_gae",
     "init_normalizer",
     "eval_episodes",
@@ -990,6 +1053,8 @@ __all__ = [
     "make_mesh",
     "make_optimizer",
     "make_train_fns",
+    "minibatches",
+    "morphology_groups",
     "normalize_obs",
     "part_eval_programs",
     "ppo_loss",

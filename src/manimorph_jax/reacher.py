@@ -89,6 +89,7 @@ class Reacher:
 
     groups: tuple[tuple[str, str, str, int], ...]
     episode_length: int = 50
+    groups_share_context = True  # static context per group (ppo.morphology_groups)
 
     def __post_init__(self):
         for robot, task, control, n in self.groups:

@@ -109,7 +109,12 @@ class MjxEnv:
       num_envs: worlds B.
       f_obs, f_ctx: token and context features per node.
       reach_reward: replace the task reward by its "reward/reach" term (smoke-style runs).
+      groups_share_context: True: each group is one scene, whose observations share context,
+        node_mask and task_id in every world except the object node's context row (env.Env
+        .observe), which ppo.morphology_groups relies on.
     """
+
+    groups_share_context = True
 
     def __init__(self, multi, *, reach_reward: bool = False, _sizes: tuple[int, int] | None = None):
         self.multi = multi

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
+from typing import Any
 
 import flax.linen as nn
 import jax
@@ -239,11 +240,73 @@ class HyperLinear(nn.Module):
         return w, b.astype(jnp.float32)
 
 
-def apply_generated(wb: tuple[jax.Array, jax.Array], x: jax.Array) -> jax.Array:
-    """Applies generated per-node weights: [..., N, in] -> [..., N, out] float32."""
+def apply_generated(wb: Any, x: jax.Array, is_own: jax.Array | None = None) -> jax.Array:
+    """Applies generated per-node weights: [..., N, in] -> [..., N, out] float32.
+
+    Args:
+      wb: (W [..., N, in, out], b [..., N, out]) from HyperLinear. W may have a world axis of
+        size 1 where x has many (W [G, 1, N, in, out] for x [G, m, N, in]: one morphology per
+        group, see `context_embeddings`); each (group, node) is then one [m, in] @ [in, out]
+        matmul instead of m matrix-vector products. With `is_own`, wb is a pair (shared, own)
+        of such (W, b): `shared` for every node of the group, `own` ([G, m, in, out]) the
+        per-world weights of the node marked in is_own.
+      x: [..., N, in] node features.
+      is_own: optional [..., N] bool, True at the one node per world (at most) that uses
+        its own weights.
+    """
+    if is_own is not None:
+        shared, own = wb
+        y = apply_generated(shared, x)
+        x_own = jnp.sum(jnp.where(is_own[..., None], x, 0.0), axis=-2)
+        y_own = apply_generated(own, x_own)
+        return jnp.where(is_own[..., None], y_own[..., None, :], y)
     w, b = wb
-    y = jnp.einsum("...i,...io->...o", x.astype(w.dtype), w, preferred_element_type=jnp.float32)
+    x = x.astype(w.dtype)
+    if w.ndim >= 4 and w.ndim == x.ndim + 1 and w.shape[-4] == 1 and x.shape[-3] != 1:
+        y = jnp.einsum("...mni,...nio->...mno", x, w[..., 0, :, :, :],
+                       preferred_element_type=jnp.float32)
+    else:
+        y = jnp.einsum("...i,...io->...o", x, w, preferred_element_type=jnp.float32)
     return y + b
+
+
+def context_embeddings(
+    encoder: nn.Module, context: jax.Array, mask: jax.Array, shared: bool
+) -> tuple[jax.Array, Any, jax.Array | None]:
+    """The node context embeddings a trunk's hypernetworks are generated from.
+
+    Args:
+      encoder: the trunk's ContextEncoder.
+      context: [..., N, C] node context (zero outside the graph).
+      mask: [..., N] graph nodes.
+      shared: the batch is [..., G, m] (groups, worlds) and every world of a group has the
+        same context and mask except the object node's context row (e.g. Lift's sampled cube
+        size): embed the group's first world for all nodes and each world's object row, so
+        the hypernetworks run once per group (plus once per world for the object node).
+
+    Returns:
+      (c, c_gen, is_obj): c [..., N, Dc] each world's embeddings (zero outside the graph);
+      c_gen what `generate` takes: c, or (c_first [..., G, 1, N, Dc], c_obj [..., G, m, Dc])
+      when shared; is_obj [..., N] the object node when shared, else None.
+    """
+    if not shared:
+        c = jnp.where(mask[..., None], encoder(context), 0.0)
+        return c, c, None
+    if context.ndim < 4:
+        raise ValueError(f"shared context needs [groups, worlds, N, C] inputs, got {context.shape}")
+    c_first = jnp.where(mask[..., :1, :, None], encoder(context[..., :1, :, :]), 0.0)
+    is_obj = mask & (context[..., OBJECT_TYPE_INDEX] > 0.5)
+    c_obj = encoder(jnp.sum(jnp.where(is_obj[..., None], context, 0.0), axis=-2))
+    c = jnp.where(is_obj[..., None], c_obj[..., None, :], c_first)
+    return c, (c_first, c_obj), is_obj
+
+
+def generate(layer: nn.Module, c_gen: Any) -> Any:
+    """Runs a HyperLinear on `context_embeddings`' c_gen: its (W, b), or the pair (shared,
+    own) of them when c_gen is a (c_first, c_obj) pair (see apply_generated)."""
+    if isinstance(c_gen, tuple):
+        return layer(c_gen[0]), layer(c_gen[1])
+    return layer(c_gen)
 
 
 class MaskedAttention(nn.Module):

@@ -23,38 +23,37 @@ from manimorph_jax.networks import common
 from manimorph_jax.networks.configs import ManiMorphConfig
 
 
-def hyper_decoder_weights(
-    c: jax.Array, d_in: int, cfg: Any, out_dim: int, dtype: jnp.dtype
-) -> list[tuple[jax.Array, jax.Array]]:
+def hyper_decoder_weights(c_gen: Any, d_in: int, cfg: Any, out_dim: int, dtype: jnp.dtype) -> list:
     """Generates the per-node decoder layers from the node context embeddings.
 
     Call it inside a compact module: its HyperLinear layers become that module's children.
 
     Args:
-      c: [..., N, Dc] context embeddings.
+      c_gen: [..., N, Dc] context embeddings, or common.context_embeddings' (c_first, c_obj)
+        pair (then each layer is a (shared, own) pair, see common.apply_generated).
       d_in: decoder input width.
       cfg: a family config (decoder_hidden, embed_init, decoder_init).
       out_dim: output width per node.
       dtype: compute dtype.
 
     Returns:
-      One (W [..., N, in, out], b [..., N, out]) per decoder layer.
+      One (W [..., N, in, out], b [..., N, out]) (or pair of them) per decoder layer.
     """
     widths = (d_in,) + tuple(cfg.decoder_hidden) + (out_dim,)
     layers = []
     for i in range(len(widths) - 1):
         last = i == len(widths) - 2
         init = cfg.decoder_init if last else cfg.embed_init
-        layers.append(
-            common.HyperLinear(widths[i], widths[i + 1], init, dtype, name=f"hn_decoder_{i}")(c)
-        )
+        layer = common.HyperLinear(widths[i], widths[i + 1], init, dtype, name=f"hn_decoder_{i}")
+        layers.append(common.generate(layer, c_gen))
     return layers
 
 
-def apply_decoder(layers: list[tuple[jax.Array, jax.Array]], x: jax.Array) -> jax.Array:
-    """Runs generated decoder layers (ReLU between them): [..., N, in] -> [..., N, out]."""
+def apply_decoder(layers: list, x: jax.Array, is_own: jax.Array | None = None) -> jax.Array:
+    """Runs generated decoder layers (ReLU between them): [..., N, in] -> [..., N, out]
+    (is_own: see common.apply_generated)."""
     for i, wb in enumerate(layers):
-        x = common.apply_generated(wb, x)
+        x = common.apply_generated(wb, x, is_own)
         if i < len(layers) - 1:
             x = nn.relu(x)
     return x
@@ -127,7 +126,8 @@ class ManiMorphTrunk(nn.Module):
 
     @nn.compact
     def __call__(
-        self, obs: Obs, cache: dict[str, Any] | None = None, return_cache: bool = False
+        self, obs: Obs, cache: dict[str, Any] | None = None, return_cache: bool = False,
+        shared: bool = False,
     ) -> Any:
         """Runs the trunk.
 
@@ -136,6 +136,9 @@ class ManiMorphTrunk(nn.Module):
           cache: the morphology cache of these worlds (from return_cache=True); skips the
             context-only computations.
           return_cache: return the morphology cache instead of the outputs.
+          shared: obs is [..., G, m] (groups x worlds) and a group's worlds share their
+            context except the object node's row (common.context_embeddings): the
+            hypernetworks run once per group. The same function as shared=False, cheaper.
 
         Returns:
           out [..., M, out_dim] (zero outside the graph), graph_mask [..., M], on the
@@ -148,16 +151,18 @@ class ManiMorphTrunk(nn.Module):
         tokens, context, mask, obj = common.node_inputs(obs, cfg.late_fusion, cfg.max_nodes)
         n = tokens.shape[-2]  # == max_nodes
         d_dec = cfg.d_model + (cfg.object_hidden[-1] if cfg.late_fusion else 0)
+        is_obj = None
         if cache is None:
-            c = common.ContextEncoder(
-                cfg.context_dim, cfg.context_layers, cfg.embed_init, dtype, name="context_encoder"
-            )(context)
-            c = jnp.where(mask[..., None], c, 0.0)
+            if shared and return_cache:
+                raise ValueError("return_cache needs shared=False (the cache is per world)")
+            c, c_gen, is_obj = common.context_embeddings(
+                common.ContextEncoder(cfg.context_dim, cfg.context_layers, cfg.embed_init, dtype,
+                                      name="context_encoder"),
+                context, mask, shared)
             cache = {
-                "embed": common.HyperLinear(
-                    self.f_obs, cfg.d_model, cfg.embed_init, dtype, name="hn_embed"
-                )(c),
-                "decoder": hyper_decoder_weights(c, d_dec, cfg, self.out_dim, dtype),
+                "embed": common.generate(common.HyperLinear(
+                    self.f_obs, cfg.d_model, cfg.embed_init, dtype, name="hn_embed"), c_gen),
+                "decoder": hyper_decoder_weights(c_gen, d_dec, cfg, self.out_dim, dtype),
                 "attn_context": None,
                 "film": None,
             }
@@ -170,7 +175,9 @@ class ManiMorphTrunk(nn.Module):
                 cache["film"] = film(c, mask, obs.task_id)
             if return_cache:
                 return cache
-        h = common.apply_generated(cache["embed"], tokens)
+        elif shared:
+            raise ValueError("shared=True computes its own morphology cache; pass cache=None")
+        h = common.apply_generated(cache["embed"], tokens, is_obj)
         if cfg.embed_scale:
             h = h * math.sqrt(cfg.d_model)
         h = jnp.where(mask[..., None], h, 0.0)
@@ -183,5 +190,5 @@ class ManiMorphTrunk(nn.Module):
         if cfg.late_fusion:
             obj_enc = common.ObjectEncoder(cfg.object_hidden, dtype, name="object_encoder")(obj, n)
             h = jnp.concatenate([h, obj_enc], axis=-1)
-        out = apply_decoder(cache["decoder"], h)
+        out = apply_decoder(cache["decoder"], h, is_obj)
         return jnp.where(mask[..., None], out, 0.0), mask

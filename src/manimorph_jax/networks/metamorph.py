@@ -38,13 +38,16 @@ class MetaMorphTrunk(nn.Module):
 
     @nn.compact
     def __call__(
-        self, obs: Obs, cache: dict[str, Any] | None = None, return_cache: bool = False
+        self, obs: Obs, cache: dict[str, Any] | None = None, return_cache: bool = False,
+        shared: bool = False,
     ) -> Any:
         """Obs ([..., N, ...]) -> out [..., M, out_dim] (zero off the graph), graph_mask [..., M].
 
         M = max_nodes internal slots; the first N are the observation's. MetaMorph has no
-        context-only computation worth caching: its cache is empty and ignored.
+        context-only computation worth caching: its cache is empty and ignored, and `shared`
+        (see ManiMorphTrunk) changes nothing.
         """
+        del shared
         if return_cache:
             return {}
         cfg = self.cfg

@@ -41,9 +41,10 @@ class ModuMorphTrunk(nn.Module):
 
     @nn.compact
     def __call__(
-        self, obs: Obs, cache: dict[str, Any] | None = None, return_cache: bool = False
+        self, obs: Obs, cache: dict[str, Any] | None = None, return_cache: bool = False,
+        shared: bool = False,
     ) -> Any:
-        """Runs the trunk (see ManiMorphTrunk for `cache` and `return_cache`).
+        """Runs the trunk (see ManiMorphTrunk for `cache`, `return_cache` and `shared`).
 
         Returns:
           out [..., M, out_dim] (zero outside the graph), graph_mask [..., M] on the
@@ -55,16 +56,18 @@ class ModuMorphTrunk(nn.Module):
         n = tokens.shape[-2]  # == max_nodes
         x = jnp.concatenate([tokens, common.task_one_hot(obs.task_id, self.num_tasks, n)], -1)
         d_dec = cfg.d_model + (cfg.object_hidden[-1] if cfg.late_fusion else 0)
+        is_obj = None
         if cache is None:
-            c = common.ContextEncoder(
-                cfg.context_dim, cfg.context_layers, cfg.embed_init, dtype, name="context_encoder"
-            )(context)
-            c = jnp.where(mask[..., None], c, 0.0)
+            if shared and return_cache:
+                raise ValueError("return_cache needs shared=False (the cache is per world)")
+            _, c_gen, is_obj = common.context_embeddings(
+                common.ContextEncoder(cfg.context_dim, cfg.context_layers, cfg.embed_init, dtype,
+                                      name="context_encoder"),
+                context, mask, shared)
             cache = {
-                "embed": common.HyperLinear(
-                    x.shape[-1], cfg.d_model, cfg.embed_init, dtype, name="hn_embed"
-                )(c),
-                "decoder": hyper_decoder_weights(c, d_dec, cfg, self.out_dim, dtype),
+                "embed": common.generate(common.HyperLinear(
+                    x.shape[-1], cfg.d_model, cfg.embed_init, dtype, name="hn_embed"), c_gen),
+                "decoder": hyper_decoder_weights(c_gen, d_dec, cfg, self.out_dim, dtype),
                 "attn_context": common.ContextEncoder(
                     cfg.d_model,
                     cfg.attention_context_layers,
@@ -75,7 +78,9 @@ class ModuMorphTrunk(nn.Module):
             }
             if return_cache:
                 return cache
-        h = common.apply_generated(cache["embed"], x)
+        elif shared:
+            raise ValueError("shared=True computes its own morphology cache; pass cache=None")
+        h = common.apply_generated(cache["embed"], x, is_obj)
         if cfg.embed_scale:
             h = h * math.sqrt(cfg.d_model)
         h = jnp.where(mask[..., None], h, 0.0)
@@ -85,5 +90,5 @@ class ModuMorphTrunk(nn.Module):
         if cfg.late_fusion:
             obj_enc = common.ObjectEncoder(cfg.object_hidden, dtype, name="object_encoder")(obj, n)
             h = jnp.concatenate([h, obj_enc], axis=-1)
-        out = apply_decoder(cache["decoder"], h)
+        out = apply_decoder(cache["decoder"], h, is_obj)
         return jnp.where(mask[..., None], out, 0.0), mask

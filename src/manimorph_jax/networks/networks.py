@@ -49,10 +49,12 @@ class PolicyNetwork(nn.Module):
     num_tasks: int
 
     @nn.compact
-    def __call__(self, obs: Obs, cache: Cache | None = None, return_cache: bool = False) -> Any:
+    def __call__(self, obs: Obs, cache: Cache | None = None, return_cache: bool = False,
+                 shared: bool = False) -> Any:
         """Obs ([..., N, ...]) -> mean, log_std: [..., N, A_SLOT] each (log_std broadcast).
 
-        With return_cache=True returns the morphology cache instead (see Networks.policy_cache).
+        With return_cache=True returns the morphology cache instead (see Networks.policy_cache);
+        shared: see Networks.policy_apply.
         """
         common.check_obs(obs, self.f_obs, self.f_ctx, self.cfg.max_nodes)
         trunk = _TRUNKS[type(self.cfg)](
@@ -63,7 +65,7 @@ class PolicyNetwork(nn.Module):
         )
         if return_cache:
             return trunk(obs, return_cache=True)
-        mean, _ = trunk(obs, cache)
+        mean, _ = trunk(obs, cache, shared=shared)
         mean = mean[..., : obs.node_mask.shape[-1], :]
         return mean, jnp.broadcast_to(log_std, mean.shape)
 
@@ -77,7 +79,8 @@ class ValueNetwork(nn.Module):
     num_tasks: int
 
     @nn.compact
-    def __call__(self, obs: Obs, cache: Cache | None = None, return_cache: bool = False) -> Any:
+    def __call__(self, obs: Obs, cache: Cache | None = None, return_cache: bool = False,
+                 shared: bool = False) -> Any:
         """Obs ([..., N, ...]) -> value [...] (or the morphology cache with return_cache)."""
         common.check_obs(obs, self.f_obs, self.f_ctx, self.cfg.max_nodes)
         trunk = _TRUNKS[type(self.cfg)](
@@ -85,7 +88,7 @@ class ValueNetwork(nn.Module):
         )
         if return_cache:
             return trunk(obs, return_cache=True)
-        per_node, mask = trunk(obs, cache)
+        per_node, mask = trunk(obs, cache, shared=shared)
         return common.masked_mean(per_node, mask)[..., 0]
 
 
@@ -122,7 +125,7 @@ class Networks:
         }
 
     def policy_apply(
-        self, params: Params, obs: Obs, cache: Cache | None = None
+        self, params: Params, obs: Obs, cache: Cache | None = None, shared: bool = False
     ) -> tuple[jax.Array, jax.Array]:
         """Returns mean, log_std: [..., N, A_SLOT] each.
 
@@ -131,12 +134,18 @@ class Networks:
           obs: Obs with any leading batch dims.
           cache: optional policy_cache(params, obs') of the same worlds (same context,
             node_mask and task_id as obs); skips the hypernetwork and FiLM computations.
+          shared: obs is [..., G, m] (groups x worlds) and the worlds of a group share their
+            context, node_mask and task_id except the object node's context row (the envs'
+            groups: one scene each). The hypernetworks then run once per group (and once per
+            world for the object node): the same outputs as shared=False, less work.
         """
-        return self.policy.apply({"params": params["policy"]}, obs, cache)
+        return self.policy.apply({"params": params["policy"]}, obs, cache, shared=shared)
 
-    def value_apply(self, params: Params, obs: Obs, cache: Cache | None = None) -> jax.Array:
-        """Returns the value [...] (cache: optional value_cache of the same worlds)."""
-        return self.value.apply({"params": params["value"]}, obs, cache)
+    def value_apply(self, params: Params, obs: Obs, cache: Cache | None = None,
+                    shared: bool = False) -> jax.Array:
+        """Returns the value [...] (cache: optional value_cache of the same worlds; shared: see
+        policy_apply)."""
+        return self.value.apply({"params": params["value"]}, obs, cache, shared=shared)
 
     def policy_cache(self, params: Params, obs: Obs) -> Cache:
         """The policy's morphology cache: everything that depends only on context, node_mask
