@@ -49,6 +49,17 @@ def hyper_decoder_weights(c_gen: Any, d_in: int, cfg: Any, out_dim: int, dtype: 
     return layers
 
 
+def node_context(cfg: Any, context: jax.Array, mask: jax.Array, dtype: jnp.dtype, shared: bool,
+                 return_cache: bool) -> tuple:
+    """A hypernetwork trunk's node context embeddings (module "context_encoder"; call it inside
+    a compact module): common.context_embeddings' (c, c_gen, is_obj)."""
+    if shared and return_cache:
+        raise ValueError("return_cache needs shared=False (the cache is per world)")
+    encoder = common.ContextEncoder(cfg.context_dim, cfg.context_layers, cfg.embed_init, dtype,
+                                    name="context_encoder")
+    return common.context_embeddings(encoder, context, mask, shared)
+
+
 def apply_decoder(layers: list, x: jax.Array, is_own: jax.Array | None = None) -> jax.Array:
     """Runs generated decoder layers (ReLU between them): [..., N, in] -> [..., N, out]
     (is_own: see common.apply_generated)."""
@@ -153,12 +164,7 @@ class ManiMorphTrunk(nn.Module):
         d_dec = cfg.d_model + (cfg.object_hidden[-1] if cfg.late_fusion else 0)
         is_obj = None
         if cache is None:
-            if shared and return_cache:
-                raise ValueError("return_cache needs shared=False (the cache is per world)")
-            c, c_gen, is_obj = common.context_embeddings(
-                common.ContextEncoder(cfg.context_dim, cfg.context_layers, cfg.embed_init, dtype,
-                                      name="context_encoder"),
-                context, mask, shared)
+            c, c_gen, is_obj = node_context(cfg, context, mask, dtype, shared, return_cache)
             cache = {
                 "embed": common.generate(common.HyperLinear(
                     self.f_obs, cfg.d_model, cfg.embed_init, dtype, name="hn_embed"), c_gen),

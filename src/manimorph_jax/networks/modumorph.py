@@ -19,7 +19,7 @@ import jax.numpy as jnp
 from manimorph_jax.layout import Obs
 from manimorph_jax.networks import common
 from manimorph_jax.networks.configs import ModuMorphConfig
-from manimorph_jax.networks.manimorph import apply_decoder, hyper_decoder_weights
+from manimorph_jax.networks.manimorph import apply_decoder, hyper_decoder_weights, node_context
 
 
 class ModuMorphTrunk(nn.Module):
@@ -58,12 +58,7 @@ class ModuMorphTrunk(nn.Module):
         d_dec = cfg.d_model + (cfg.object_hidden[-1] if cfg.late_fusion else 0)
         is_obj = None
         if cache is None:
-            if shared and return_cache:
-                raise ValueError("return_cache needs shared=False (the cache is per world)")
-            _, c_gen, is_obj = common.context_embeddings(
-                common.ContextEncoder(cfg.context_dim, cfg.context_layers, cfg.embed_init, dtype,
-                                      name="context_encoder"),
-                context, mask, shared)
+            _, c_gen, is_obj = node_context(cfg, context, mask, dtype, shared, return_cache)
             cache = {
                 "embed": common.generate(common.HyperLinear(
                     x.shape[-1], cfg.d_model, cfg.embed_init, dtype, name="hn_embed"), c_gen),
