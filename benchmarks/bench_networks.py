@@ -116,35 +116,26 @@ def make_batch(key: jax.Array, b: int, n_max: int, f_obs: int, f_ctx: int, group
     )
 
 
+def in_groups(tree: Any, groups: int) -> Any:
+    """Leaves [B, ...] as [groups, B / groups, ...] (the networks' shared=True layout)."""
+    return jax.tree_util.tree_map(lambda x: x.reshape((groups, -1) + x.shape[1:]), tree)
+
+
 def ppo_like_loss(nets, params, obs, action, old_log_prob, advantage, target, groups=0):
     """Clipped surrogate + 0.5 value MSE - 0.01 entropy, as in a PPO minibatch step (groups:
     the networks see the batch as [groups, worlds] with shared=True)."""
+    kw = {}
     if groups:
-        obs, action, old_log_prob, advantage, target = jax.tree_util.tree_map(
-            lambda x: x.reshape((groups, -1) + x.shape[1:]),
-            (obs, action, old_log_prob, advantage, target))
-        return ppo_like_loss(_Shared(nets), params, obs, action, old_log_prob,
-                             advantage, target)
-    mean, log_std = nets.policy_apply(params, obs)
+        obs, action, old_log_prob, advantage, target = in_groups(
+            (obs, action, old_log_prob, advantage, target), groups)
+        kw = {"shared": True}
+    mean, log_std = nets.policy_apply(params, obs, **kw)
     lp = distributions.log_prob(mean, log_std, action, obs.act_mask)
     ratio = jnp.exp(lp - old_log_prob)
     surrogate = jnp.minimum(ratio * advantage, jnp.clip(ratio, 0.8, 1.2) * advantage)
-    value = nets.value_apply(params, obs)
+    value = nets.value_apply(params, obs, **kw)
     ent = distributions.entropy(log_std, obs.act_mask)
     return -jnp.mean(surrogate) + 0.5 * jnp.mean(jnp.square(value - target)) - 0.01 * jnp.mean(ent)
-
-
-class _Shared:
-    """nets with shared=True on every apply."""
-
-    def __init__(self, nets):
-        self.nets = nets
-
-    def policy_apply(self, params, obs):
-        return self.nets.policy_apply(params, obs, shared=True)
-
-    def value_apply(self, params, obs):
-        return self.nets.value_apply(params, obs, shared=True)
 
 
 def _time(fn, args: tuple, iters: int, warmup: int) -> tuple[float, float]:
@@ -194,8 +185,7 @@ def bench_family(name: str, args: argparse.Namespace) -> dict[str, Any]:
     g = args.groups
     grad_shared = jax.jit(jax.value_and_grad(lambda p, *a: ppo_like_loss(nets, p, *a, groups=g)))
     grad_shared_first, grad_shared_s = _time(grad_shared, grad_args, args.iters, args.warmup)
-    in_groups = lambda o: jax.tree_util.tree_map(lambda x: x.reshape((g, -1) + x.shape[1:]), o)
-    policy_shared = jax.jit(lambda p, o: nets.policy_apply(p, in_groups(o), shared=True))
+    policy_shared = jax.jit(lambda p, o: nets.policy_apply(p, in_groups(o, g), shared=True))
     _, pol_shared_s = _time(policy_shared, (params, obs), args.iters, args.warmup)
     # A rollout step needs only the policy; with the morphology cache (built once per rollout)
     # it skips the hypernetwork and FiLM work.

@@ -660,9 +660,9 @@ def make_train_fns(
     groups = morphology_groups(env, cfg)
     # The update's minibatches are [G, m] with shared morphologies where the groups' samples
     # split evenly into minibatches (and over the devices); else [G * m] drawn from all.
-    per_minibatch = cfg.steps_per_iteration // max(groups, 1) // cfg.num_minibatches
-    update_groups = groups if groups and (cfg.steps_per_iteration // groups) % cfg.num_minibatches == 0 \
-        and per_minibatch % n_dev == 0 else 0
+    per_group = cfg.steps_per_iteration // max(groups, 1)
+    even = per_group % cfg.num_minibatches == 0 and (per_group // cfg.num_minibatches) % n_dev == 0
+    update_groups = groups if even else 0
 
     def constrain_batch(tree):
         if n_dev == 1:
