@@ -201,6 +201,35 @@ def test_network_eval_matches_host_loop(noise):
     np.testing.assert_array_equal(res.length, length)
 
 
+def test_network_policy_runs_the_networks_once_per_morphology_group():
+    """The network policy binds to the env it rolls out: once per group of one morphology
+    (the host-loop oracle above applies the networks per world on the smoke env's one
+    group); a two-group reacher rolled out whole (as videos are) equals the per-world run."""
+    import remote_parts
+
+    from manimorph_jax.reacher import Reacher
+
+    ev = _evaluator()
+    policy = evaluate.network_policy(ev.nets, SMOKE.ppo)
+    per_world = evaluate.network_policy(
+        ev.nets, dataclasses.replace(SMOKE.ppo, share_morphology=False))
+    assert policy.for_env(ev.env).groups == 1
+    env = Reacher(groups=remote_parts.REACHER_GROUPS, episode_length=REACHER_STEPS)
+    assert policy.for_env(env).groups == len(env.parts()) == 2
+    assert all(policy.for_env(sub).groups == 1 for sub, _, _ in env.parts())
+    assert per_world.for_env(env).groups == 0
+    key = jax.random.PRNGKey(4)
+    params, norm = _params(key)
+    params = (params, norm, jnp.float32(1.0))
+    run = lambda pol: jax.jit(lambda p, k: evaluate.rollout_episodes(
+        env, pol, p, k, REACHER_STEPS, record=lambda s: {"reward": s.reward}))(params, key)
+    (a, ta), (b, tb) = run(policy), run(per_world)
+    np.testing.assert_allclose(ta["reward"], tb["reward"], rtol=1e-4, atol=1e-5)
+    np.testing.assert_allclose(a.ret, b.ret, rtol=1e-4, atol=1e-4)
+    np.testing.assert_array_equal(a.length, b.length)
+    assert float(np.abs(np.asarray(a.ret)).sum()) > 0
+
+
 def test_stochastic_differs_from_deterministic_and_both_reuse_one_compile():
     key = jax.random.PRNGKey(5)
     params, norm = _params(key)

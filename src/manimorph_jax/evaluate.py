@@ -83,7 +83,8 @@ def rollout_episodes(env: Any, policy: Policy, params: Any, key: jax.Array,
 
     Args:
       env: batched env (reset(key) -> State [B], step(state, action [B, N_MAX, A_SLOT])).
-      policy: (params, obs, key) -> action.
+      policy: (params, obs, key) -> action; one with `for_env(env)` (NetworkPolicy) is
+        bound to env first.
       params: the policy's parameters (traced).
       key: PRNG key (resets and the policy's noise).
       episode_length: steps to run (the env's horizon for full episodes).
@@ -95,6 +96,8 @@ def rollout_episodes(env: Any, policy: Policy, params: Any, key: jax.Array,
       while the world is still in its first episode; 0 from the step it ended, whose state is
       already the next episode's reset).
     """
+    if hasattr(policy, "for_env"):  # NetworkPolicy: shared per morphology group
+        policy = policy.for_env(env)
     k_reset, k_act = jax.random.split(key)
     state = env.reset(k_reset)
     b = state.reward.shape[0]
@@ -246,24 +249,49 @@ def part_programs(experiment: dict, part: int, worlds_per_group: int, metric_nam
                                  cfg.env.episode_length, part)
 
 
-def network_policy(nets: Any, ppo_cfg: Any) -> Policy:
+def network_policy(nets: Any, ppo_cfg: Any) -> "NetworkPolicy":
     """The trained policy: params = (network params, normaliser, noise scale []).
 
     noise 0 gives the mean action (deterministic), 1 a sample of N(mean, std^2) per step
     (networks.distributions.sample), so both modes share one compiled program.
+    `rollout_episodes` binds it to its env (NetworkPolicy.for_env), so that the networks run
+    once per group of one morphology where the env allows it (ppo.morphology_groups).
     """
-    from manimorph_jax import ppo
-    from manimorph_jax.networks import distributions
+    return NetworkPolicy(nets, ppo_cfg)
 
-    def act(params, obs, key):
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class NetworkPolicy:
+    """A Policy over trained networks (see network_policy).
+
+    Attributes:
+      nets: the Networks (policy_apply).
+      ppo_cfg: the run's PPOConfig (observation normalisation, share_morphology).
+      groups: the obs batch seen as [groups, B / groups] worlds of one morphology each
+        (ppo.apply_grouped); 0 applies the networks per world.
+    """
+
+    nets: Any
+    ppo_cfg: Any
+    groups: int = 0
+
+    def for_env(self, env: Any) -> "NetworkPolicy":
+        """This policy with `groups` set for env's world batch (ppo.morphology_groups)."""
+        from manimorph_jax import ppo
+
+        return dataclasses.replace(self, groups=ppo.morphology_groups(env, self.ppo_cfg))
+
+    def __call__(self, params: Any, obs: layout.Obs, key: jax.Array) -> jax.Array:
+        from manimorph_jax import ppo
+        from manimorph_jax.networks import distributions
+
         net_params, normalizer, noise = params
-        if ppo_cfg.normalize_observations:
-            obs = ppo.normalize_obs(obs, normalizer, ppo_cfg.obs_clip)
-        mean, log_std = nets.policy_apply(net_params, obs)
+        if self.ppo_cfg.normalize_observations:
+            obs = ppo.normalize_obs(obs, normalizer, self.ppo_cfg.obs_clip)
+        mean, log_std = ppo.apply_grouped(
+            functools.partial(self.nets.policy_apply, net_params), obs, self.groups)
         eps = distributions.sample(key, jnp.zeros_like(mean), log_std)
         return distributions.mode(mean, log_std) + noise * eps
-
-    return act
 
 
 def scripted_policy(fn: Callable[[Any, layout.Obs], jax.Array]) -> Policy:
