@@ -11,6 +11,9 @@ Measures, on whatever device JAX uses:
   - physics steps/s: the same scenes and per-group batches, `substeps` x mjx.step per control
     step with a random ctrl, no controller/obs/reward/reset: the bound for the env;
   - ratio env / physics (target >= 0.8).
+With worker processes (the default on >= 4 CPUs), each group is also timed alone as soon as its
+programs are compiled, and <out>.groups.json is rewritten after each: a run killed while the
+slowest groups compile keeps their ratio.
 Prints a table and writes <out>.json and <out>.md. robosuite's own env.step() speed is read from
 benchmarks/results/robosuite_cpu.json when that file exists.
 """
@@ -138,11 +141,27 @@ def run_in_workers(args, groups: str) -> dict:
              "max_contact_points": args.max_contact_points}
             for n, s in zip(names, specs)]
     print(f"tracing {len(jobs)} groups in {args.workers} processes, compiling here", flush=True)
+    k0, k1, k2 = jax.random.split(jax.random.PRNGKey(args.seed), 3)
+    per_group: list[dict] = []
+
+    def on_done(i, programs, seconds):
+        # Each group timed alone as soon as its programs are compiled (other groups may still
+        # be compiling on the host, so marked), written at once: a run killed while the
+        # slowest groups compile still gives the ratio over the groups it timed.
+        row = time_group(programs, names[i], specs[i].batch, args.steps, (k0, k1, k2))
+        row.update(timed_during_compile=len(per_group) + 1 < len(names),
+                   compile_s=max(seconds.values()))
+        per_group.append(row)
+        print(f"{names[i]} ({specs[i].batch} worlds): env {row['env_steps_per_s']:,.0f} steps/s, "
+              f"physics {row['physics_steps_per_s']:,.0f}, ratio {row['ratio']:.3f}"
+              + (" (timed while other groups compile)" if row["timed_during_compile"] else ""),
+              flush=True)
+        _write_groups(args.out, per_group, len(names))
+
     progs, info = compile_procs.compile_in_processes(
         str(pathlib.Path(__file__).resolve()) + ":group_programs", jobs, args.workers,
-        log=lambda s: print(s, flush=True))
+        log=lambda s: print(s, flush=True), on_done=on_done)
     print(f"traced and compiled in {info['wall_s']:.1f} s", flush=True)
-    k0, k1, k2 = jax.random.split(jax.random.PRNGKey(args.seed), 3)
 
     def run_all(kind, states, key):
         out = [progs[kind, n](s, key) for n, s in zip(names, states)]
@@ -169,7 +188,38 @@ def run_in_workers(args, groups: str) -> dict:
                     "mean_reward": mean_r, "programs": "one per group, dispatched back to back"},
             "physics": {"compile_rollout_s": max(comp["physics", n] for n in names),
                         "physics_steps_per_s": b * args.steps / dt_phys, "rollout_s": dt_phys},
-            "jobs": [{"group": n, **j} for n, j in zip(names, info["jobs"])]}
+            "jobs": [{"group": n, **j} for n, j in zip(names, info["jobs"])],
+            "per_group": per_group}
+
+
+def time_group(programs: dict, name: str, batch: int, steps: int, keys) -> dict:
+    """One group's env and physics rollouts (its compiled programs), each timed after a
+    warm-up call: env and physics steps/s of that group alone and their ratio."""
+    k0, k1, k2 = keys
+    state = _block(programs["reset", name](k0))
+    state, _ = _block(programs["env", name](state, k1))  # warm-up
+    t = time.perf_counter()
+    state, _ = _block(programs["env", name](state, k2))
+    dt_env = time.perf_counter() - t
+    data = _block(programs["physics", name](state.data, k1))  # warm-up
+    t = time.perf_counter()
+    _block(programs["physics", name](data, k2))
+    dt_phys = time.perf_counter() - t
+    return {"group": name, "batch": batch, "env_s": dt_env, "physics_s": dt_phys,
+            "env_steps_per_s": batch * steps / dt_env,
+            "physics_steps_per_s": batch * steps / dt_phys, "ratio": dt_phys / dt_env}
+
+
+def _write_groups(out: str, rows: list[dict], n_groups: int) -> None:
+    """<out>.groups.json: the groups timed so far, and over them together (their rollouts run
+    back to back in the multi-env, so the times add up) env / physics."""
+    env_s, phys_s = sum(r["env_s"] for r in rows), sum(r["physics_s"] for r in rows)
+    path = pathlib.Path(out).with_suffix(".groups.json")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps({"groups_timed": len(rows), "groups": n_groups,
+                                "device": str(jax.devices()[0]),
+                                "ratio_over_timed_groups": phys_s / env_s, "per_group": rows},
+                               indent=2) + "\n")
 
 
 def main(argv=None) -> int:
@@ -211,7 +261,7 @@ def main(argv=None) -> int:
         r = run_in_workers(args, groups)
         return _report(args, groups, r["groups_desc"], r["batch"], 0.0, r["env"], r["physics"],
                        {"trace_workers": args.workers, "jobs": r["jobs"],
-                        "total_s": time.perf_counter() - t})
+                        "per_group": r["per_group"], "total_s": time.perf_counter() - t})
     cfg = env_lib.EnvConfig(control=args.control, n_substeps=args.substeps,
                             solver_iterations=args.iterations, ls_iterations=args.ls_iterations,
                             stage_barriers=args.stage_barriers,
@@ -279,6 +329,16 @@ def _report(args, groups, describe, batch, t_build, env_res, phys, extra) -> int
     ]
     w = max(len(r[0]) for r in rows)
     print("\n".join(f"{a:<{w}}  {b}" for a, b in rows))
+    groups_md = []
+    if extra.get("per_group"):  # worker mode: each group alone, timed as it was compiled
+        groups_md = ["", "Each group alone, timed as soon as its programs were compiled "
+                     "(* while other groups still compiled on the host):", "",
+                     "| group | worlds | compile s | env steps/s | physics steps/s | ratio |",
+                     "|---|---|---|---|---|---|"] + [
+            f"| {r['group']}{' *' if r['timed_during_compile'] else ''} | {r['batch']} | "
+            f"{r['compile_s']:.1f} | {r['env_steps_per_s']:,.0f} | {r['physics_steps_per_s']:,.0f} "
+            f"| {r['ratio']:.3f} |" for r in extra["per_group"]]
+        print("\n".join(groups_md[2:]))
     out = pathlib.Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.with_suffix(".json").write_text(json.dumps(res, indent=2, default=str))
@@ -288,7 +348,7 @@ def _report(args, groups, describe, batch, t_build, env_res, phys, extra) -> int
         f"--substeps {args.substeps} --workers {args.workers}"
         + (" --stage-barriers" if args.stage_barriers else "")
         + f" --max-contact-points {args.max_contact_points or 'none'}"
-        + "`\n\n" + "\n".join(md) + "\n")
+        + "`\n\n" + "\n".join(md + groups_md) + "\n")
     return 0
 
 
