@@ -148,11 +148,15 @@ def run_in_workers(args, groups: str) -> dict:
         # Each group timed alone as soon as its programs are compiled (other groups may still
         # be compiling on the host, so marked), written at once: a run killed while the
         # slowest groups compile still gives the ratio over the groups it timed.
-        row = time_group(programs, names[i], specs[i].batch, args.steps, (k0, k1, k2))
-        row.update(timed_during_compile=len(per_group) + 1 < len(names),
-                   compile_s=max(seconds.values()))
+        dt_env, dt_phys, _ = time_rollouts(programs, [names[i]], (k0, k1, k2))
+        b = specs[i].batch
+        row = {"group": names[i], "batch": b, "env_s": dt_env, "physics_s": dt_phys,
+               "env_steps_per_s": b * args.steps / dt_env,
+               "physics_steps_per_s": b * args.steps / dt_phys, "ratio": dt_phys / dt_env,
+               "timed_during_compile": len(per_group) + 1 < len(names),
+               "compile_s": max(seconds.values())}
         per_group.append(row)
-        print(f"{names[i]} ({specs[i].batch} worlds): env {row['env_steps_per_s']:,.0f} steps/s, "
+        print(f"{names[i]} ({b} worlds): env {row['env_steps_per_s']:,.0f} steps/s, "
               f"physics {row['physics_steps_per_s']:,.0f}, ratio {row['ratio']:.3f}"
               + (" (timed while other groups compile)" if row["timed_during_compile"] else ""),
               flush=True)
@@ -162,20 +166,7 @@ def run_in_workers(args, groups: str) -> dict:
         str(pathlib.Path(__file__).resolve()) + ":group_programs", jobs, args.workers,
         log=lambda s: print(s, flush=True), on_done=on_done)
     print(f"traced and compiled in {info['wall_s']:.1f} s", flush=True)
-
-    def run_all(kind, states, key):
-        out = [progs[kind, n](s, key) for n, s in zip(names, states)]
-        return _block(out)
-
-    states = _block([progs["reset", n](k0) for n in names])
-    states = [s for s, _ in run_all("env", states, k1)]  # warm-up
-    t = time.perf_counter()
-    outs = run_all("env", states, k2)
-    dt_env = time.perf_counter() - t
-    datas = run_all("physics", [s.data for s, _ in outs], k1)  # warm-up
-    t = time.perf_counter()
-    run_all("physics", datas, k2)
-    dt_phys = time.perf_counter() - t
+    dt_env, dt_phys, outs = time_rollouts(progs, names, (k0, k1, k2))
     comp = info["compile_s"]
     b = sum(s.batch for s in specs)
     mean_r = sum(float(r.mean()) * s.batch for (_, r), s in zip(outs, specs)) / b
@@ -192,22 +183,24 @@ def run_in_workers(args, groups: str) -> dict:
             "per_group": per_group}
 
 
-def time_group(programs: dict, name: str, batch: int, steps: int, keys) -> dict:
-    """One group's env and physics rollouts (its compiled programs), each timed after a
-    warm-up call: env and physics steps/s of that group alone and their ratio."""
+def time_rollouts(progs: dict, names: list[str], keys) -> tuple[float, float, list]:
+    """The named groups' env rollouts, then their physics rollouts, each group's program
+    dispatched after the other's without waiting, each timed after a warm-up call.
+    Returns (env seconds, physics seconds, the timed env rollouts' outputs)."""
     k0, k1, k2 = keys
-    state = _block(programs["reset", name](k0))
-    state, _ = _block(programs["env", name](state, k1))  # warm-up
+
+    def run_all(kind, states, key):
+        return _block([progs[kind, n](s, key) for n, s in zip(names, states)])
+
+    states = _block([progs["reset", n](k0) for n in names])
+    states = [s for s, _ in run_all("env", states, k1)]  # warm-up
     t = time.perf_counter()
-    state, _ = _block(programs["env", name](state, k2))
+    outs = run_all("env", states, k2)
     dt_env = time.perf_counter() - t
-    data = _block(programs["physics", name](state.data, k1))  # warm-up
+    datas = run_all("physics", [s.data for s, _ in outs], k1)  # warm-up
     t = time.perf_counter()
-    _block(programs["physics", name](data, k2))
-    dt_phys = time.perf_counter() - t
-    return {"group": name, "batch": batch, "env_s": dt_env, "physics_s": dt_phys,
-            "env_steps_per_s": batch * steps / dt_env,
-            "physics_steps_per_s": batch * steps / dt_phys, "ratio": dt_phys / dt_env}
+    run_all("physics", datas, k2)
+    return dt_env, time.perf_counter() - t, outs
 
 
 def _write_groups(out: str, rows: list[dict], n_groups: int) -> None:

@@ -286,10 +286,8 @@ class NetworkPolicy:
         from manimorph_jax.networks import distributions
 
         net_params, normalizer, noise = params
-        if self.ppo_cfg.normalize_observations:
-            obs = ppo.normalize_obs(obs, normalizer, self.ppo_cfg.obs_clip)
-        mean, log_std = ppo.apply_grouped(
-            functools.partial(self.nets.policy_apply, net_params), obs, self.groups)
+        mean, log_std = ppo.policy_outputs(self.nets, self.ppo_cfg, net_params, normalizer, obs,
+                                           self.groups)
         eps = distributions.sample(key, jnp.zeros_like(mean), log_std)
         return distributions.mode(mean, log_std) + noise * eps
 

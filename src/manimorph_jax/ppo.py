@@ -260,14 +260,22 @@ def apply_grouped(fn: Callable[..., Any], obs: layout.Obs, groups: int) -> Any:
     return jax.tree.map(lambda x: x.reshape((-1,) + x.shape[2:]), out)
 
 
+def policy_outputs(nets: "Networks", cfg: PPOConfig, params, normalizer, obs: layout.Obs,
+                   groups: int = 0) -> tuple[jax.Array, jax.Array]:
+    """The policy's (mean, log_std) on raw observations [B]: normalised as cfg says, the
+    networks run once per morphology group where groups > 0 (apply_grouped)."""
+    if cfg.normalize_observations:
+        obs = normalize_obs(obs, normalizer, cfg.obs_clip)
+    return apply_grouped(functools.partial(nets.policy_apply, params), obs, groups)
+
+
 def _policy(nets: "Networks", cfg: PPOConfig, params, normalizer,
             rows: tuple[int, int] | None = None, groups: int = 0):
     """(obs, key) -> (action, log_prob) of the current policy (see distributions.sample on
     `rows`: this batch's rows of noise drawn for a larger one; groups: apply_grouped)."""
 
     def act(obs, key):
-        nobs = normalize_obs(obs, normalizer, cfg.obs_clip) if cfg.normalize_observations else obs
-        mean, log_std = apply_grouped(functools.partial(nets.policy_apply, params), nobs, groups)
+        mean, log_std = policy_outputs(nets, cfg, params, normalizer, obs, groups)
         action = distributions.sample(key, mean, log_std, rows=rows)
         return action, distributions.log_prob(mean, log_std, action, obs.act_mask)
 
@@ -966,10 +974,8 @@ def eval_episodes(env: Env, nets: Networks, cfg: PPOConfig, episode_length: int,
     reward counts until the first termination or truncation, and success means the env's
     "success" metric was set at some step of the episode."""
     groups = morphology_groups(env, cfg)
-    act = lambda obs: distributions.mode(apply_grouped(
-        functools.partial(nets.policy_apply, params),
-        normalize_obs(obs, normalizer, cfg.obs_clip) if cfg.normalize_observations else obs,
-        groups)[0])
+    act = lambda obs: distributions.mode(
+        *policy_outputs(nets, cfg, params, normalizer, obs, groups))
 
     def step(carry, _):
         state, alive, ret, success, length = carry
@@ -1057,6 +1063,7 @@ __all__ = [
     "morphology_groups",
     "normalize_obs",
     "part_eval_programs",
+    "policy_outputs",
     "ppo_loss",
     "rollout",
     "sgd_epoch",
