@@ -24,6 +24,10 @@
 # e.g. "--stage-barriers"), TRAIN_ARGS (bench_train.py overrides, e.g. "--net.dtype bfloat16", with
 # TRAIN_TAG a suffix for its output names, e.g. _bf16), FUSION_ARGS (diag_step_fusion.py flags in place of the default
 # "--batches 16384 4096 1024 --variants stock fused --check-steps 2 --repeats 3"), FLAGS_ARGS (diag_xla_flags.py flags, e.g. "--scene Jaco_Door").
+# Between machines: CACHE_IN=<tar> unpacks a cache packed by an earlier run before the stages;
+# CACHE_OUT=<tar> packs the newest cache entries, up to CACHE_MB (default 15) MiB, after them
+# (a device call's files come back at 16 MiB each; carry the tar to the next machine of the same
+# card and software: the cache keys hold the program, the device kind and the jax version).
 # A stage killed at its limit keeps what it wrote (bench_physics writes after every scene).
 # Tracing and compiling take most of a stage's time (BENCHMARKS.md): give physics and env >= 540 s.
 # Results land in OUTDIR (default benchmarks/results/gpu_<UTC date>), with one log per stage.
@@ -45,6 +49,22 @@ run() {  # run NAME LIMIT CMD...
     grep -v -i -E "warp|deprecat" "$OUT_DIR/$name.log" | tail -8 | tee -a "$OUT_DIR/suite.log"
 }
 PY=${PY:-python3}
+if [ -n "${CACHE_IN:-}" ] && [ -f "$CACHE_IN" ]; then
+    mkdir -p "$JAX_COMPILATION_CACHE_DIR"
+    tar -C "$JAX_COMPILATION_CACHE_DIR" -xf "$CACHE_IN" \
+        && echo "cache: unpacked $(tar -tf "$CACHE_IN" | wc -l) entries from $CACHE_IN" | tee -a "$OUT_DIR/suite.log"
+fi
+pack_cache() {  # the newest entries that fit CACHE_MB
+    [ -z "${CACHE_OUT:-}" ] || [ -n "${DRY:-}" ] || [ ! -d "$JAX_COMPILATION_CACHE_DIR" ] && return 0
+    local list; list=$(mktemp)
+    (cd "$JAX_COMPILATION_CACHE_DIR" && ls -t | while read -r f; do
+        [ -f "$f" ] && echo "$(stat -c %s "$f") $f"; done \
+        | awk -v max=$(( ${CACHE_MB:-15} * 1024 * 1024 )) '{s += $1; if (s <= max) print $2}') > "$list"
+    tar -C "$JAX_COMPILATION_CACHE_DIR" -cf "$CACHE_OUT" -T "$list" \
+        && echo "cache: packed $(wc -l < "$list") of $(ls "$JAX_COMPILATION_CACHE_DIR" | wc -l) entries into $CACHE_OUT" | tee -a "$OUT_DIR/suite.log"
+    rm -f "$list"
+}
+trap pack_cache EXIT
 for s in $STAGES; do
     case $s in
     physics) run physics "${T_PHYS:-900}" $PY benchmarks/bench_physics.py --batches 1024 4096 16384 --steps "${PHYS_STEPS:-25}" --compile-threads 16 ${PHYS_ARGS:-} \
