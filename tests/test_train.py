@@ -53,6 +53,31 @@ def test_registry_has_every_named_experiment():
     assert _one_line(e.value) and "unknown experiment 'nope'" in str(e.value) and "smoke" in str(e.value)
 
 
+def test_mjx_experiment_on_cpu_says_what_to_expect_before_building(tmp_path, monkeypatch, capsys):
+    """An MJX experiment started on the CPU prints one note (groups, the GPU, the smoke run) before
+    the long env build; the reacher smoke run prints none."""
+    from manimorph_jax import train
+
+    class Stop(Exception):
+        pass
+
+    def stop(cfg):
+        raise Stop
+
+    monkeypatch.setattr(train, "build", stop)
+    on_cpu = jax.default_backend() == "cpu"
+    for exp, expect in (("multi_osc", on_cpu), ("smoke", False)):
+        with pytest.raises(Stop):
+            train.train(config.get_experiment(exp), tmp_path / exp)
+        out = capsys.readouterr().out
+        notes = [ln for ln in out.splitlines() if ln.startswith("note:")]
+        if expect:
+            assert len(notes) == 1 and "12 group(s)" in notes[0] and "GPU" in notes[0]
+            assert "make train" in notes[0], notes
+        else:
+            assert notes == [], out
+
+
 def test_solver_and_contact_caps_default_to_the_envs():
     from manimorph_jax import env
 

@@ -367,6 +367,8 @@ def train(
     # written by Orbax's own multi-process protocol (each host its shards, once).
     primary = jax.process_index() == 0
     quiet = quiet or not primary
+    if not quiet and cfg.env.kind == "mjx" and jax.default_backend() == "cpu":
+        print(cpu_note(cfg), flush=True)
     trainer = build(cfg)
     fns = trainer.fns
     ckpt_dir = run_dir / "checkpoints"
@@ -401,8 +403,9 @@ def train(
     summary: dict[str, float] = {}
     acc, n_acc = None, 0
     if not quiet:
+        backend = jax.default_backend()
         print(f"run {run_dir}: {cfg.name}, {cfg.ppo.num_envs} worlds on {fns.mesh.devices.size} "
-              f"device(s), iterations {start} -> {stop} of {total}", flush=True)
+              f"device(s) ({backend}), iterations {start} -> {stop} of {total}", flush=True)
     timed_out = False
     if start < stop:  # the iteration's programs, compiled at once (a no-op once compiled)
         fns.compile(log=None if quiet else (lambda msg: print(msg, flush=True)))
@@ -455,6 +458,14 @@ def train(
         logger.close()
         mngr.close()
     return state, summary
+
+
+def cpu_note(cfg: ExperimentConfig) -> str:
+    """The one-line note for an MJX experiment started on a CPU (what to expect, what to try)."""
+    return (f"note: {cfg.name} runs MJX physics on the CPU, where its {len(cfg.env.groups)} "
+            f"group(s) take minutes each to trace and compile (2 groups: about 3 min on a 2-core "
+            f"CPU, BENCHMARKS.md); it is meant for a GPU. A quick CPU run: make train (EXP=smoke), "
+            f"or smaller --ppo.num-envs / --ppo.unroll-length with --run.time-limit-s.")
 
 
 def _out_of_time(limit_s: float | None, t_start: float) -> bool:
