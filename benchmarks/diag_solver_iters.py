@@ -45,7 +45,6 @@ def main(argv=None) -> int:
 
     xla_env.configure()
     import jax
-    import jax.numpy as jnp
     import numpy as np
     from mujoco.mjx._src import solver as mjx_solver_mod
 
@@ -81,9 +80,8 @@ def main(argv=None) -> int:
             acts = jax.random.uniform(k1, (args.steps, N_MAX, A_SLOT), minval=-1.0, maxval=1.0)
 
             def body(s, a):
-                s = env.step(s, a * env.act_mask)
-                return s, s.metrics.get("env/success", jnp.zeros(()))
-            return jax.lax.scan(body, s, acts)[1]
+                return env.step(s, a * env.act_mask), None
+            return jax.lax.scan(body, s, acts)[0].data.qpos
 
         t = time.perf_counter()
         run = jax.jit(rollout).lower(jax.random.PRNGKey(0)).compile()
@@ -125,16 +123,17 @@ def main(argv=None) -> int:
           f"{newton_cap} Newton / {ls_cap} line search")
     print(f"Newton iterations per substep: {hist(newton, newton_cap)}")
     print(f"line-search steps per Newton iteration: {hist(ls_all, ls_cap)}")
+    # per Newton iteration k: which (world, substep) pairs reach it, and their line-search steps
+    reach = [newton.ravel() > k for k in range(newton_cap)]
+    at = [ls_k[..., k].ravel()[alive] for k, alive in enumerate(reach)]
     by_k = {}
     for k in range(newton_cap):
-        alive = newton.ravel() > k
-        if alive.any():
-            at_k = ls_k[..., k].ravel()[alive]
-            by_k[k + 1] = {"share_of_substeps": round(float(alive.mean()), 4),
-                           "ls_zero": round(float(np.mean(at_k == 0)), 4),
-                           "ls_at_cap": round(float(np.mean(at_k == ls_cap)), 4),
-                           "ls_mean": round(float(at_k.mean()), 2)}
-            print(f"  Newton iteration {k + 1}: in {alive.mean():.1%} of substeps; line search "
+        if reach[k].any():
+            by_k[k + 1] = {"share_of_substeps": round(float(reach[k].mean()), 4),
+                           "ls_zero": round(float(np.mean(at[k] == 0)), 4),
+                           "ls_at_cap": round(float(np.mean(at[k] == ls_cap)), 4),
+                           "ls_mean": round(float(at[k].mean()), 2)}
+            print(f"  Newton iteration {k + 1}: in {reach[k].mean():.1%} of substeps; line search "
                   f"0 steps {by_k[k + 1]['ls_zero']:.1%}, at the cap {by_k[k + 1]['ls_at_cap']:.1%}, "
                   f"mean {by_k[k + 1]['ls_mean']}")
     rows = []
@@ -148,14 +147,11 @@ def main(argv=None) -> int:
             en = expected_max(newton.ravel(), newton_cap, b)
             scan = en * ls_cap
             whl = 0.0
-            for k in range(newton_cap):
-                # worlds still iterating at k: P(newton > k); their ls steps at k
-                alive = newton.ravel() > k
-                if not alive.any():
+            for k in range(newton_cap):  # some world of the batch still iterating at k
+                if not reach[k].any():
                     break
-                p_alive_batch = 1.0 - (1.0 - alive.mean()) ** b
-                at_k = ls_k[..., k].ravel()[alive]
-                whl += p_alive_batch * expected_max(at_k, ls_cap, max(1, int(round(b * alive.mean()))))
+                p_alive_batch = 1.0 - (1.0 - reach[k].mean()) ** b
+                whl += p_alive_batch * expected_max(at[k], ls_cap, max(1, int(round(b * reach[k].mean()))))
             how = "estimated"
         rows.append({"batch": b, "how": how, "scan_ls_steps": round(scan, 2),
                      "while_ls_steps": round(whl, 2)})

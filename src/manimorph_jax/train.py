@@ -367,7 +367,8 @@ def train(
     # written by Orbax's own multi-process protocol (each host its shards, once).
     primary = jax.process_index() == 0
     quiet = quiet or not primary
-    if not quiet and cfg.env.kind == "mjx" and jax.default_backend() == "cpu":
+    backend = jax.default_backend()
+    if not quiet and cfg.env.kind == "mjx" and backend == "cpu":
         print(cpu_note(cfg), flush=True)
     trainer = build(cfg)
     fns = trainer.fns
@@ -403,7 +404,6 @@ def train(
     summary: dict[str, float] = {}
     acc, n_acc = None, 0
     if not quiet:
-        backend = jax.default_backend()
         print(f"run {run_dir}: {cfg.name}, {cfg.ppo.num_envs} worlds on {fns.mesh.devices.size} "
               f"device(s) ({backend}), iterations {start} -> {stop} of {total}", flush=True)
     timed_out = False
