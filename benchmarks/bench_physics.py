@@ -38,6 +38,7 @@ class BenchConfig:
     seed: int = 0
     iterations: int | None = 8  # None: the scene's 50 (the envs use env.SOLVER_CAPS)
     ls_iterations: int | None = 8
+    tolerance: float | None = 1e-6  # None: the scene's 1e-8 (the envs use env.SOLVER_TOLERANCE)
     compile_threads: int = 1
     workers: int = 0  # > 0: trace and compile each scene in its own process (compile_procs)
     stage_barriers: bool = False  # controllers.staged_step instead of mjx.step
@@ -61,6 +62,9 @@ def _parse(argv) -> BenchConfig:
                    help="MJX Newton iteration cap (default: the envs' SOLVER_CAPS; 'scene': 50)")
     p.add_argument("--ls-iterations", type=env_lib.parse_cap, default=env_lib.SOLVER_CAPS[1],
                    help="MJX line-search iteration cap (default: the envs'; 'scene': 50)")
+    p.add_argument("--tolerance", type=env_lib.parse_tolerance, default=env_lib.SOLVER_TOLERANCE,
+                   help="MJX solver tolerance (default: the envs' SOLVER_TOLERANCE, 1e-6; "
+                        "'scene': 1e-8)")
     p.add_argument("--compile-threads", type=int, default=min(8, os.cpu_count() or 1),
                    help="programs compiled at once (default: min(8, CPUs)); the table's compile "
                         "times are each program's own, inflated when threads share the CPUs")
@@ -90,7 +94,8 @@ def _parse(argv) -> BenchConfig:
         p.error("--stock-solver and --stage-barriers: choose one")
     return BenchConfig(scenes=tuple(a.scenes), batches=tuple(a.batches), steps=a.steps,
                        c_steps=a.c_steps, out=a.out, seed=a.seed, iterations=a.iterations,
-                       ls_iterations=a.ls_iterations, compile_threads=a.compile_threads,
+                       ls_iterations=a.ls_iterations, tolerance=a.tolerance,
+                       compile_threads=a.compile_threads,
                        workers=workers, stage_barriers=a.stage_barriers,
                        max_contact_points=a.max_contact_points, max_run_s=a.max_run_s,
                        stock_solver=a.stock_solver)
@@ -125,7 +130,8 @@ def bench_c(scene, steps: int) -> float:
 
 def mjx_programs(scene, batch: int, steps: int, seed: int, iterations: int | None = None,
                  ls_iterations: int | None = None, stage_barriers: bool = False,
-                 max_contact_points: int | None = None, stock_solver: bool = False):
+                 max_contact_points: int | None = None, stock_solver: bool = False,
+                 tolerance: float | None = None):
     """Jitted init(key) -> data and rollout(data) -> data for `batch` worlds, with their
     arguments: ((init, (key,)), (rollout, (abstract data,))).
 
@@ -144,7 +150,7 @@ def mjx_programs(scene, batch: int, steps: int, seed: int, iterations: int | Non
     step = step_fn(stage_barriers, stock_solver)
     scene = with_contact_cap(scene, max_contact_points)
     m, sp = scene.mj_model, scene.spec
-    mx = with_solver_caps(scene.mjx_model, iterations, ls_iterations)
+    mx = with_solver_caps(scene.mjx_model, iterations, ls_iterations, tolerance)
     d = mujoco.MjData(m)
     mujoco.mj_resetDataKeyframe(m, d, 0)
     mujoco.mj_forward(m, d)
@@ -179,13 +185,13 @@ def mjx_programs(scene, batch: int, steps: int, seed: int, iterations: int | Non
 def scene_programs(scene: str, batches: list[int], steps: int, seed: int,
                    iterations: int | None, ls_iterations: int | None,
                    stage_barriers: bool = False, max_contact_points: int | None = None,
-                   stock_solver: bool = False) -> dict:
+                   stock_solver: bool = False, tolerance: float | None = None) -> dict:
     """Builder for compile_procs: {(scene, batch, "init" | "run"): (jitted, args)}."""
     obj, out = _scene(scene), {}
     for b in batches:
         out[scene, b, "init"], out[scene, b, "run"] = mjx_programs(
             obj, b, steps, seed, iterations, ls_iterations, stage_barriers, max_contact_points,
-            stock_solver)
+            stock_solver, tolerance)
     return out
 
 
@@ -267,7 +273,8 @@ def main(argv: list[str] | None = None) -> int:
             "when": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
             "jax": jax.__version__, "batches": list(cfg.batches), "steps": cfg.steps,
             "c_steps": cfg.c_steps, "iterations": cfg.iterations,
-            "ls_iterations": cfg.ls_iterations, "stage_barriers": cfg.stage_barriers,
+            "ls_iterations": cfg.ls_iterations, "tolerance": cfg.tolerance,
+            "stage_barriers": cfg.stage_barriers,
             "max_contact_points": cfg.max_contact_points, "stock_solver": cfg.stock_solver,
             "command": " ".join([sys.executable] + sys.argv)}
     rows = []
@@ -307,7 +314,7 @@ def main(argv: list[str] | None = None) -> int:
 
         jobs = [{"scene": n, "batches": list(cfg.batches), "steps": cfg.steps, "seed": cfg.seed,
                  "iterations": cfg.iterations, "ls_iterations": cfg.ls_iterations,
-                 "stage_barriers": cfg.stage_barriers,
+                 "tolerance": cfg.tolerance, "stage_barriers": cfg.stage_barriers,
                  "max_contact_points": cfg.max_contact_points,
                  "stock_solver": cfg.stock_solver} for n in names]
         compile_s: dict = {}
@@ -331,7 +338,7 @@ def main(argv: list[str] | None = None) -> int:
             for b in cfg.batches:
                 progs = mjx_programs(scene, b, cfg.steps, cfg.seed, cfg.iterations,
                                      cfg.ls_iterations, cfg.stage_barriers,
-                                     cfg.max_contact_points, cfg.stock_solver)
+                                     cfg.max_contact_points, cfg.stock_solver, cfg.tolerance)
                 for part, (fn, args) in zip(("init", "run"), progs):
                     lowered[name, b, part] = fn.lower(*args)
         meta["lower_s"] = time.perf_counter() - t

@@ -124,10 +124,11 @@ def main(argv=None) -> int:
         print(f"physics_ratio: {type(e).__name__}: {e}", file=sys.stderr)
         return 2
     pm = {k: physics.get(k) for k in (
-        "device", "batch", "steps", "iterations", "ls_iterations", "max_contact_points")
+        "device", "batch", "steps", "iterations", "ls_iterations", "tolerance", "max_contact_points")
     } if is_env_bench(physics) else physics.get("meta", {})
     print(f"physics: {pm.get('device', '?')}, solver caps {pm.get('iterations', 'default')} / "
-          f"{pm.get('ls_iterations', 'default')}, contact cap {pm.get('max_contact_points')}")
+          f"{pm.get('ls_iterations', 'default')}, tolerance {pm.get('tolerance', 'default')}, "
+          f"contact cap {pm.get('max_contact_points')}")
     for r in res:
         print(f"{r['num_envs']} worlds: training {r['train_steps_per_s']:,.0f} env steps/s, pure "
               f"physics {r['physics_env_steps_per_s']:,.0f} env steps/s ({args.substeps} substeps), "

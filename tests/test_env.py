@@ -348,6 +348,16 @@ def test_solver_caps_override_the_scene():
     e = env_lib.Env(scene, ReachTask(scene), env_lib.EnvConfig(solver_iterations=None, ls_iterations=None))
     assert (e.mjx_model.opt.iterations, e.mjx_model.opt.ls_iterations) == (
         scene.mj_model.opt.iterations, scene.mj_model.opt.ls_iterations)
+    assert float(e.mjx_model.opt.tolerance) == pytest.approx(env_lib.SOLVER_TOLERANCE)  # tolerance: default
+    e = env_lib.Env(scene, ReachTask(scene), env_lib.EnvConfig(
+        solver_iterations=None, ls_iterations=None, solver_tolerance=None))
+    assert float(e.mjx_model.opt.tolerance) == pytest.approx(scene.mj_model.opt.tolerance)
+    assert env_lib.parse_tolerance("scene") is None and env_lib.parse_tolerance("1e-5") == 1e-5
+    for bad in ("0", "-1e-6", "x", "nan"):
+        with pytest.raises(ValueError, match="bad tolerance"):
+            env_lib.parse_tolerance(bad)
+    with pytest.raises(ValueError, match="solver_tolerance must be > 0"):
+        env_lib.EnvConfig(solver_tolerance=0.0)
     assert e.mjx_model is scene.mjx_model  # no override: the scene's model itself
     e = env_lib.Env(scene, ReachTask(scene))
     assert (e.mjx_model.opt.iterations, e.mjx_model.opt.ls_iterations) == env_lib.SOLVER_CAPS

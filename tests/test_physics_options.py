@@ -147,3 +147,49 @@ def test_contact_cap_full_metric_and_the_envs_default_cap(worlds):
     assert scenes.with_contact_cap(tiny, env_lib.CONTACT_CAP) is tiny
     with pytest.raises(scenes.SceneError, match="exported scene file"):
         scenes.with_contact_cap(tiny, 4)
+
+
+def _newton_iterations(mx, d, steps: int) -> list[int]:
+    """Newton iterations of each of `steps` mjx.steps of one world, counted at run time (a host
+    callback in each call of MJX's line search, one per Newton iteration); unbatched, so the
+    loop runs only what this world needs."""
+    from mujoco.mjx._src import solver as mjx_solver_mod
+
+    calls = []
+    orig = mjx_solver_mod._linesearch
+
+    def counted(m, dd, ctx):
+        jax.debug.callback(lambda: calls.append(1))
+        return orig(m, dd, ctx)
+
+    mjx_solver_mod._linesearch = counted
+    try:
+        step = jax.jit(mjx.step).lower(mx, d).compile()  # traced with the counter, here
+    finally:
+        mjx_solver_mod._linesearch = orig
+    out = []
+    for _ in range(steps):
+        before = len(calls)
+        d = jax.block_until_ready(step(mx, d))
+        jax.effects_barrier()
+        out.append(len(calls) - before)
+    return out
+
+
+def test_float32_tolerance_ends_the_newton_loop_sooner_with_the_same_physics(worlds, reference):
+    """env.SOLVER_TOLERANCE (1e-6) against the scene's 1e-8: the same 10 steps to float32
+    rounding, and fewer Newton iterations (at 1e-8 float32 keeps a second iteration that finds
+    no lower cost)."""
+    from manimorph_jax import env as env_lib
+
+    mx, d = worlds
+    assert float(mx.opt.tolerance) == pytest.approx(1e-8)  # MuJoCo's default, as the scenes
+    mx6 = env_lib.with_solver_caps(mx, None, None, env_lib.SOLVER_TOLERANCE)
+    assert float(mx6.opt.tolerance) == pytest.approx(env_lib.SOLVER_TOLERANCE)
+    out = _run(mjx.step, mx6, d)
+    for a, b in ((out.qpos, reference.qpos), (out.qvel, reference.qvel)):
+        np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=0, atol=1e-5)
+    one = jax.tree_util.tree_map(lambda x: x[0], d)
+    n8, n6 = _newton_iterations(mx, one, 6), _newton_iterations(mx6, one, 6)
+    assert min(n8) >= 2, n8
+    assert sum(n6) < sum(n8), (n6, n8)

@@ -86,6 +86,13 @@ def test_solver_and_contact_caps_default_to_the_envs():
     assert (env.EnvConfig().solver_iterations, env.EnvConfig().ls_iterations) == env.SOLVER_CAPS
     scene = config.apply_overrides(config.get_experiment("multi_osc"), ["--env.solver-iterations", "none"])
     assert scene.env.solver_iterations is None
+    assert cfg.solver_tolerance == env.EnvConfig().solver_tolerance == env.SOLVER_TOLERANCE
+    tol = config.apply_overrides(config.get_experiment("multi_osc"), ["--env.solver-tolerance", "1e-5"])
+    assert tol.env.solver_tolerance == 1e-5
+    tol = config.apply_overrides(config.get_experiment("multi_osc"), ["--env.solver-tolerance", "none"])
+    assert tol.env.solver_tolerance is None
+    with pytest.raises(config.ConfigError, match="env.solver_tolerance must be > 0"):
+        config.apply_overrides(config.get_experiment("multi_osc"), ["--env.solver-tolerance", "0"])
     assert cfg.max_contact_points == env.EnvConfig().max_contact_points == env.CONTACT_CAP
     uncapped = config.apply_overrides(config.get_experiment("multi_osc"), ["--env.max-contact-points", "none"])
     assert uncapped.env.max_contact_points is None

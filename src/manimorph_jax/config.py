@@ -73,6 +73,8 @@ class EnvConfig:
         CPU-friendly shape for smoke runs on the MJX env).
       solver_iterations, ls_iterations: constraint-solver iteration caps (default 8 / 8,
         manimorph_jax.env.SOLVER_CAPS; none: the scenes' exported 50 / 50).
+      solver_tolerance: the constraint solver's tolerance (default 1e-6,
+        manimorph_jax.env.SOLVER_TOLERANCE; none: the scenes' exported 1e-8).
       stage_barriers: optimization barriers between the physics stages of each substep
         (manimorph_jax.env.EnvConfig.stage_barriers; off by default).
       max_contact_points: MJX's contact cap per world (default 32, manimorph_jax.env.CONTACT_CAP;
@@ -85,6 +87,7 @@ class EnvConfig:
     reward: str = "task"
     solver_iterations: int | None = 8  # = manimorph_jax.env.SOLVER_CAPS (config stays jax-free)
     ls_iterations: int | None = 8
+    solver_tolerance: float | None = 1e-6  # = manimorph_jax.env.SOLVER_TOLERANCE
     stage_barriers: bool = False
     max_contact_points: int | None = 32  # = manimorph_jax.env.CONTACT_CAP
 
@@ -101,6 +104,8 @@ class EnvConfig:
             v = getattr(self, name)
             if v is not None and v < 1:
                 raise ConfigError(f"env.{name} must be >= 1 (or none), got {v}")
+        if self.solver_tolerance is not None and not self.solver_tolerance > 0:
+            raise ConfigError(f"env.solver_tolerance must be > 0 (or none), got {self.solver_tolerance}")
 
 
 @dataclasses.dataclass(frozen=True, kw_only=True)

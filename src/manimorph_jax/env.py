@@ -41,6 +41,21 @@ reaching trajectories of tests/test_env.py are unchanged to 1e-3 mm; at 4 / 4 th
 already differs (lift 10 steps earlier, returns 40 % lower).
 """
 
+SOLVER_TOLERANCE = 1e-6
+"""Default tolerance of the constraint solver in the envs (EnvConfig.solver_tolerance).
+
+The scenes keep MuJoCo's 1e-8 from robosuite, a float64 figure: MJX's Newton loop stops when
+the rescaled gradient or the last iteration's improvement falls below it, and in float32 the
+gradient after a converged Newton step stays near 1e-7, above 1e-8. Every substep then runs a
+second Newton iteration (Hessian, factorisation and a line search that finds no lower cost,
+often to its cap) that changes nothing. At 1e-6, 79 % of the substeps of a Sawyer Lift OSC run
+stop after the first iteration instead of 0.1 % (benchmarks/diag_solver_iters.py), the scripted
+Sawyer Lift grasp lifts the cube in the same 16 of 16 worlds with returns within 0.3 (37.65
+against 37.87), and its trajectories move less from 1e-8's than a rounding-only change does
+(MJX's own Hessian instead of mjx_solver's: largest qpos difference 3.8e-5 against 7.6e-5
+after 15 steps; BENCHMARKS.md, session 16).
+"""
+
 
 CONTACT_CAP = 32
 """Default contact cap of the envs (EnvConfig.max_contact_points; scenes.with_contact_cap).
@@ -74,6 +89,8 @@ class EnvConfig:
         Vmapped worlds run the Newton loop until the slowest world of the batch stops, and MJX's
         line search executes all of its iterations under vmap, so the caps bound the batched
         step's cost (see SOLVER_CAPS and BENCHMARKS.md).
+      solver_tolerance: the solver's tolerance (default SOLVER_TOLERANCE, 1e-6; None keeps the
+        scene's exported 1e-8, which float32 never reaches: see SOLVER_TOLERANCE).
       stage_barriers: optimization barriers between the physics stages of every substep
         (controllers.physics_substep), so that XLA fuses no kernel across them. Off by default;
         on the H200 the fused vmapped mjx.step of the Door scenes ran 10-50x slower than its
@@ -92,6 +109,7 @@ class EnvConfig:
     randomize_model: bool = True
     solver_iterations: int | None = SOLVER_CAPS[0]
     ls_iterations: int | None = SOLVER_CAPS[1]
+    solver_tolerance: float | None = SOLVER_TOLERANCE
     stage_barriers: bool = False
     max_contact_points: int | None = CONTACT_CAP
 
@@ -106,6 +124,8 @@ class EnvConfig:
             v = getattr(self, name)
             if v is not None and v < 1:
                 raise ValueError(f"{name} must be >= 1 or None, got {v}")
+        if self.solver_tolerance is not None and not self.solver_tolerance > 0:
+            raise ValueError(f"solver_tolerance must be > 0 or None, got {self.solver_tolerance}")
 
 
 @flax.struct.dataclass
@@ -173,7 +193,7 @@ class Env:
         # True where the cap cut slots (a scene with no more slots than the cap is left as is).
         self.capped = capped is not scene
         self.mjx_model = with_solver_caps(capped.mjx_model, cfg.solver_iterations,
-                                          cfg.ls_iterations)
+                                          cfg.ls_iterations, cfg.solver_tolerance)
         self.model_fields: tuple[str, ...] = (
             tuple(getattr(task, "model_fields", ())) if cfg.randomize_model else ())
         obj_ctx = task.object_context(scene)
@@ -360,9 +380,25 @@ def parse_cap(text: str) -> int | None:
     return int(text)
 
 
-def with_solver_caps(mjx_model, iterations: int | None, ls_iterations: int | None):
-    """The model with its solver iteration caps replaced (None keeps the scene's)."""
-    opt = {k: v for k, v in (("iterations", iterations), ("ls_iterations", ls_iterations)) if v is not None}
+def parse_tolerance(text: str) -> float | None:
+    """A solver tolerance from the command line: a number > 0, or 'scene' / 'none' (the scene's
+    own, MuJoCo's 1e-8)."""
+    if text.lower() in ("scene", "none"):
+        return None
+    try:
+        v = float(text)
+    except ValueError:
+        v = float("nan")
+    if not v > 0:
+        raise ValueError(f"bad tolerance {text!r}: expected a number > 0, 'scene' or 'none'")
+    return v
+
+
+def with_solver_caps(mjx_model, iterations: int | None, ls_iterations: int | None,
+                     tolerance: float | None = None):
+    """The model with its solver iteration caps (and tolerance) replaced (None keeps the scene's)."""
+    opt = {k: v for k, v in (("iterations", iterations), ("ls_iterations", ls_iterations),
+                             ("tolerance", tolerance)) if v is not None}
     return mjx_model.replace(opt=mjx_model.opt.replace(**opt)) if opt else mjx_model
 
 
