@@ -51,7 +51,7 @@ def env_programs(me: menv.MultiEnv, steps: int, substeps: int, key) -> tuple[dic
         step with a random ctrl, no controller/obs/reward/reset: the bound for the env.
     """
     models = [g.env.mjx_model for g in me.groups]
-    step = ctl.step_fn(me.groups[0].env.cfg.stage_barriers)
+    step = ctl.step_fn(me.groups[0].env.cfg.stage_barriers, ls_loop=me.groups[0].env.cfg.ls_loop)
 
     def env_rollout(state, key):
         def body(s, k):
@@ -91,19 +91,20 @@ def env_programs(me: menv.MultiEnv, steps: int, substeps: int, key) -> tuple[dic
 def group_programs(group: str, batch: int, steps: int, substeps: int, iterations, ls_iterations,
                    seed: int, stage_barriers: bool = False,
                    max_contact_points: int | None = env_lib.CONTACT_CAP,
-                   tolerance: float | None = env_lib.SOLVER_TOLERANCE) -> dict:
+                   tolerance: float | None = env_lib.SOLVER_TOLERANCE,
+                   ls_loop: str = "scan") -> dict:
     """compile_procs builder: one group's programs ((name, group) keys, abstract arguments):
       reset(key) -> raw group state;
       env(raw, key) -> (raw, mean rewards): `steps` env steps, random actions drawn inside;
       physics(data, key) -> data: the scene alone, `substeps` x mjx.step per control step."""
     cfg = env_lib.EnvConfig(control=group.split(":")[0], n_substeps=substeps,
                             solver_iterations=iterations, ls_iterations=ls_iterations,
-                            solver_tolerance=tolerance, stage_barriers=stage_barriers,
-                            max_contact_points=max_contact_points)
+                            solver_tolerance=tolerance, ls_loop=ls_loop,
+                            stage_barriers=stage_barriers, max_contact_points=max_contact_points)
     me = menv.make_multi_env(group, batch, cfg)
     (g,) = me.groups
     m = g.env.mjx_model
-    step = ctl.step_fn(stage_barriers)
+    step = ctl.step_fn(stage_barriers, ls_loop=ls_loop)
 
     def env_rollout(state, key):
         def body(s, k):
@@ -140,7 +141,8 @@ def run_in_workers(args, groups: str) -> dict:
     jobs = [{"group": n, "batch": s.batch, "steps": args.steps, "substeps": args.substeps,
              "iterations": args.iterations, "ls_iterations": args.ls_iterations,
              "seed": args.seed, "stage_barriers": args.stage_barriers,
-             "max_contact_points": args.max_contact_points, "tolerance": args.tolerance}
+             "max_contact_points": args.max_contact_points, "tolerance": args.tolerance,
+             "ls_loop": args.ls_loop}
             for n, s in zip(names, specs)]
     print(f"tracing {len(jobs)} groups in {args.workers} processes, compiling here", flush=True)
     k0, k1, k2 = jax.random.split(jax.random.PRNGKey(args.seed), 3)
@@ -234,6 +236,9 @@ def main(argv=None) -> int:
     p.add_argument("--tolerance", type=env_lib.parse_tolerance, default=env_lib.SOLVER_TOLERANCE,
                    help="MJX solver tolerance, env and physics baseline (default: the envs' "
                         "SOLVER_TOLERANCE, 1e-6; 'scene': 1e-8)")
+    p.add_argument("--ls-loop", choices=("scan", "while"), default="scan",
+                   help="the solver's line-search loop, env and physics baseline "
+                        "(EnvConfig.ls_loop; default scan, MJX's)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--stage-barriers", action="store_true",
                    help="optimization barriers between the physics stages, in the env's substep "
@@ -262,7 +267,8 @@ def main(argv=None) -> int:
                         "per_group": r["per_group"], "total_s": time.perf_counter() - t})
     cfg = env_lib.EnvConfig(control=args.control, n_substeps=args.substeps,
                             solver_iterations=args.iterations, ls_iterations=args.ls_iterations,
-                            solver_tolerance=args.tolerance, stage_barriers=args.stage_barriers,
+                            solver_tolerance=args.tolerance, ls_loop=args.ls_loop,
+                            stage_barriers=args.stage_barriers,
                             max_contact_points=args.max_contact_points)
     t = time.perf_counter()
     me = menv.make_multi_env(groups, args.batch, cfg)
@@ -300,7 +306,7 @@ def _report(args, groups, describe, batch, t_build, env_res, phys, extra) -> int
     res = {
         "groups": describe, "group_set": groups, "batch": batch, "steps": args.steps,
         "substeps": args.substeps, "iterations": args.iterations,
-        "ls_iterations": args.ls_iterations, "tolerance": args.tolerance,
+        "ls_iterations": args.ls_iterations, "tolerance": args.tolerance, "ls_loop": args.ls_loop,
         "stage_barriers": args.stage_barriers, "max_contact_points": args.max_contact_points, "device": f"{dev.platform}:{getattr(dev, 'device_kind', '')}",
         "jax": jax.__version__, "python": platform.python_version(), "build_s": t_build,
         **env_res, "physics": phys,

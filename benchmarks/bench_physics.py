@@ -44,6 +44,7 @@ class BenchConfig:
     stage_barriers: bool = False  # controllers.staged_step instead of mjx.step
     max_contact_points: int | None = None  # scenes.with_contact_cap
     stock_solver: bool = False  # MJX's own elliptic-cone Hessian (mjx_solver.stock_step)
+    ls_loop: str = "scan"  # the line search's loop (mjx_solver.linesearch_loop)
     max_run_s: float = 20.0  # a slower warm-up rollout is the measurement (time_mjx)
 
 
@@ -81,6 +82,9 @@ def _parse(argv) -> BenchConfig:
     p.add_argument("--stock-solver", action="store_true",
                    help="MJX's own Newton Hessian for the elliptic cone (a dense nefc x nefc "
                         "matrix) instead of manimorph_jax.mjx_solver's: the baseline")
+    p.add_argument("--ls-loop", choices=("scan", "while"), default="scan",
+                   help="the solver's line-search loop: MJX's scan (default) or a while_loop "
+                        "(EnvConfig.ls_loop)")
     p.add_argument("--max-run-s", type=float, default=20.0,
                    help="a warm-up rollout slower than this is the measurement (no second run)")
     a = p.parse_args(argv)
@@ -92,13 +96,16 @@ def _parse(argv) -> BenchConfig:
         p.error(f"--workers must be >= 0, got {workers}")
     if a.stock_solver and a.stage_barriers:
         p.error("--stock-solver and --stage-barriers: choose one")
+    if a.ls_loop != "scan" and (a.stock_solver or a.stage_barriers):
+        p.error("--ls-loop while goes with the plain step only (no --stock-solver or "
+                "--stage-barriers)")
     return BenchConfig(scenes=tuple(a.scenes), batches=tuple(a.batches), steps=a.steps,
                        c_steps=a.c_steps, out=a.out, seed=a.seed, iterations=a.iterations,
                        ls_iterations=a.ls_iterations, tolerance=a.tolerance,
                        compile_threads=a.compile_threads,
                        workers=workers, stage_barriers=a.stage_barriers,
                        max_contact_points=a.max_contact_points, max_run_s=a.max_run_s,
-                       stock_solver=a.stock_solver)
+                       stock_solver=a.stock_solver, ls_loop=a.ls_loop)
 
 
 def _scene(name: str):
@@ -131,7 +138,7 @@ def bench_c(scene, steps: int) -> float:
 def mjx_programs(scene, batch: int, steps: int, seed: int, iterations: int | None = None,
                  ls_iterations: int | None = None, stage_barriers: bool = False,
                  max_contact_points: int | None = None, stock_solver: bool = False,
-                 tolerance: float | None = None):
+                 tolerance: float | None = None, ls_loop: str = "scan"):
     """Jitted init(key) -> data and rollout(data) -> data for `batch` worlds, with their
     arguments: ((init, (key,)), (rollout, (abstract data,))).
 
@@ -147,7 +154,7 @@ def mjx_programs(scene, batch: int, steps: int, seed: int, iterations: int | Non
     from manimorph_jax.env import with_solver_caps
     from manimorph_jax.scenes import with_contact_cap
 
-    step = step_fn(stage_barriers, stock_solver)
+    step = step_fn(stage_barriers, stock_solver, ls_loop)
     scene = with_contact_cap(scene, max_contact_points)
     m, sp = scene.mj_model, scene.spec
     mx = with_solver_caps(scene.mjx_model, iterations, ls_iterations, tolerance)
@@ -185,13 +192,14 @@ def mjx_programs(scene, batch: int, steps: int, seed: int, iterations: int | Non
 def scene_programs(scene: str, batches: list[int], steps: int, seed: int,
                    iterations: int | None, ls_iterations: int | None,
                    stage_barriers: bool = False, max_contact_points: int | None = None,
-                   stock_solver: bool = False, tolerance: float | None = None) -> dict:
+                   stock_solver: bool = False, tolerance: float | None = None,
+                   ls_loop: str = "scan") -> dict:
     """Builder for compile_procs: {(scene, batch, "init" | "run"): (jitted, args)}."""
     obj, out = _scene(scene), {}
     for b in batches:
         out[scene, b, "init"], out[scene, b, "run"] = mjx_programs(
             obj, b, steps, seed, iterations, ls_iterations, stage_barriers, max_contact_points,
-            stock_solver, tolerance)
+            stock_solver, tolerance, ls_loop)
     return out
 
 
@@ -276,7 +284,7 @@ def main(argv: list[str] | None = None) -> int:
             "ls_iterations": cfg.ls_iterations, "tolerance": cfg.tolerance,
             "stage_barriers": cfg.stage_barriers,
             "max_contact_points": cfg.max_contact_points, "stock_solver": cfg.stock_solver,
-            "command": " ".join([sys.executable] + sys.argv)}
+            "ls_loop": cfg.ls_loop, "command": " ".join([sys.executable] + sys.argv)}
     rows = []
     scene_objs = {name: _scene(name) for name in names}
     for name, scene in scene_objs.items():  # C MuJoCo first: the compile threads would slow it
@@ -316,7 +324,7 @@ def main(argv: list[str] | None = None) -> int:
                  "iterations": cfg.iterations, "ls_iterations": cfg.ls_iterations,
                  "tolerance": cfg.tolerance, "stage_barriers": cfg.stage_barriers,
                  "max_contact_points": cfg.max_contact_points,
-                 "stock_solver": cfg.stock_solver} for n in names]
+                 "stock_solver": cfg.stock_solver, "ls_loop": cfg.ls_loop} for n in names]
         compile_s: dict = {}
         print(f"tracing and compiling {len(jobs)} scenes in {cfg.workers} processes",
               file=sys.stderr, flush=True)
@@ -338,7 +346,8 @@ def main(argv: list[str] | None = None) -> int:
             for b in cfg.batches:
                 progs = mjx_programs(scene, b, cfg.steps, cfg.seed, cfg.iterations,
                                      cfg.ls_iterations, cfg.stage_barriers,
-                                     cfg.max_contact_points, cfg.stock_solver, cfg.tolerance)
+                                     cfg.max_contact_points, cfg.stock_solver, cfg.tolerance,
+                                     cfg.ls_loop)
                 for part, (fn, args) in zip(("init", "run"), progs):
                     lowered[name, b, part] = fn.lower(*args)
         meta["lower_s"] = time.perf_counter() - t

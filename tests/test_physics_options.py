@@ -193,3 +193,34 @@ def test_float32_tolerance_ends_the_newton_loop_sooner_with_the_same_physics(wor
     n8, n6 = _newton_iterations(mx, one, 6), _newton_iterations(mx6, one, 6)
     assert min(n8) >= 2, n8
     assert sum(n6) < sum(n8), (n6, n8)
+
+
+def test_while_loop_line_search_is_the_same_arithmetic(worlds, reference):
+    """EnvConfig.ls_loop "while" (mjx_solver.linesearch_loop): the line search traced as a
+    while_loop gives the scan's states after 10 vmapped steps, and it is really traced so
+    (more while loops in the program, the scan's conditional gone)."""
+    from manimorph_jax import env as env_lib
+    from manimorph_jax import mjx_solver
+
+    mx, d = worlds
+    step = controllers.step_fn(False, ls_loop="while")
+    out = _run(step, mx, d)
+    for a, b in ((out.qpos, reference.qpos), (out.qvel, reference.qvel)):
+        np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=0, atol=1e-6)
+    one = jax.tree_util.tree_map(lambda x: x[0], d)
+    plain, looped = (str(jax.make_jaxpr(f)(mx, one)) for f in (mjx.step, step))
+    assert looped.count("while[") > plain.count("while["), (plain.count("while["), looped.count("while["))
+    assert plain.count("scan[") > looped.count("scan[")
+    with pytest.raises(ValueError, match="unknown line-search loop 'for'; valid: scan, while"):
+        with mjx_solver.linesearch_loop("for"):
+            pass
+    with pytest.raises(ValueError, match="unknown ls_loop 'for'; valid: scan, while"):
+        env_lib.EnvConfig(ls_loop="for")
+    with pytest.raises(ValueError, match="goes with the plain step only"):
+        controllers.step_fn(True, ls_loop="while")
+    with pytest.raises(ValueError, match="ls_loop 'while' and stage_barriers: choose one"):
+        env_lib.EnvConfig(ls_loop="while", stage_barriers=True)
+    cfg = config.apply_overrides(config.get_experiment("multi_osc"), ["--env.ls-loop", "while"])
+    assert cfg.env.ls_loop == "while"
+    with pytest.raises(config.ConfigError, match="unknown env.ls_loop 'for'; valid choices: scan, while"):
+        config.apply_overrides(config.get_experiment("multi_osc"), ["--env.ls-loop", "for"])

@@ -75,6 +75,8 @@ class EnvConfig:
         manimorph_jax.env.SOLVER_CAPS; none: the scenes' exported 50 / 50).
       solver_tolerance: the constraint solver's tolerance (default 1e-6,
         manimorph_jax.env.SOLVER_TOLERANCE; none: the scenes' exported 1e-8).
+      ls_loop: the solver's line-search loop, "scan" (MJX's, default) or "while"
+        (manimorph_jax.env.EnvConfig.ls_loop).
       stage_barriers: optimization barriers between the physics stages of each substep
         (manimorph_jax.env.EnvConfig.stage_barriers; off by default).
       max_contact_points: MJX's contact cap per world (default 32, manimorph_jax.env.CONTACT_CAP;
@@ -88,6 +90,7 @@ class EnvConfig:
     solver_iterations: int | None = 8  # = manimorph_jax.env.SOLVER_CAPS (config stays jax-free)
     ls_iterations: int | None = 8
     solver_tolerance: float | None = 1e-6  # = manimorph_jax.env.SOLVER_TOLERANCE
+    ls_loop: str = "scan"
     stage_barriers: bool = False
     max_contact_points: int | None = 32  # = manimorph_jax.env.CONTACT_CAP
 
@@ -106,6 +109,10 @@ class EnvConfig:
                 raise ConfigError(f"env.{name} must be >= 1 (or none), got {v}")
         if self.solver_tolerance is not None and not self.solver_tolerance > 0:
             raise ConfigError(f"env.solver_tolerance must be > 0 (or none), got {self.solver_tolerance}")
+        if self.ls_loop not in ("scan", "while"):
+            raise ConfigError(f"unknown env.ls_loop {self.ls_loop!r}; valid choices: scan, while")
+        if self.ls_loop != "scan" and self.stage_barriers:
+            raise ConfigError("env.ls_loop while and env.stage_barriers: choose one")
 
 
 @dataclasses.dataclass(frozen=True, kw_only=True)

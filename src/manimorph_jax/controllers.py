@@ -582,6 +582,7 @@ def physics_substep(
     grip_action: jax.Array,
     first: jax.Array,
     barriers: bool = False,
+    ls_loop: str = "scan",
 ) -> tuple[mjx.Data, ControllerState]:
     """One 2 ms physics substep with the controller in the loop (robosuite's step1/control/step2).
 
@@ -593,6 +594,8 @@ def physics_substep(
       barriers: put jax.lax.optimization_barrier between the stages (position, velocity,
         control + actuation + acceleration, solver, integration), so that XLA fuses no kernel
         across them (see `staged_step`). Same arithmetic; only rounding may differ.
+      ls_loop: the solver's line-search loop, "scan" (MJX's) or "while"
+        (mjx_solver.linesearch_loop; the same arithmetic).
     """
     if m.opt.integrator != mujoco.mjtIntegrator.mjINT_EULER:
         raise ValueError("physics_substep implements robosuite's Euler integrator only")
@@ -606,7 +609,7 @@ def physics_substep(
     ctrl, cs = compute_ctrl(control, m, spec, s, cs, d.ctrl)
     d = d.replace(ctrl=ctrl)
     d, cs = cut((mjx.fwd_acceleration(m, mjx.fwd_actuation(m, d)), cs))
-    return _solve_and_integrate(m, d, cut), cs
+    return _solve_and_integrate(m, d, cut, ls_loop), cs
 
 
 def _cut(barriers: bool) -> Callable[[Any], Any]:
@@ -620,12 +623,13 @@ def _position_and_velocity(m: mjx.Model, d: mjx.Data, cut: Callable[[Any], Any])
     return cut(mjx.sensor_vel(m, mjx.fwd_velocity(m, d)))
 
 
-def _solve_and_integrate(m: mjx.Model, d: mjx.Data, cut: Callable[[Any], Any]) -> mjx.Data:
+def _solve_and_integrate(m: mjx.Model, d: mjx.Data, cut: Callable[[Any], Any],
+                         ls_loop: str = "scan") -> mjx.Data:
     """The end of mjx.step after fwd_acceleration: the constraint solver, then Euler."""
     if d._impl.efc_J.size == 0:  # no constraint rows: MJX's forward skips the solver too
         d = d.replace(qacc=d.qacc_smooth)
     else:
-        d = cut(mjx.solve(m, d))
+        d = cut(mjx_solver.solve(m, d, ls_loop))
     return mjx.euler(m, mjx.sensor_acc(m, d))
 
 
@@ -646,16 +650,22 @@ def staged_step(m: mjx.Model, d: mjx.Data, barriers: bool = True) -> mjx.Data:
     return _solve_and_integrate(m, d, cut)
 
 
-def step_fn(stage_barriers: bool, stock_solver: bool = False
+def step_fn(stage_barriers: bool, stock_solver: bool = False, ls_loop: str = "scan"
             ) -> Callable[[mjx.Model, mjx.Data], mjx.Data]:
     """The physics step without a controller: `staged_step` with stage barriers, else mjx.step
     (the benchmarks' baseline for `EnvConfig.stage_barriers`); `stock_solver`: mjx.step with
-    MJX's own elliptic-cone Hessian (mjx_solver.stock_step, the baseline of mjx_solver)."""
-    if stock_solver:
-        if stage_barriers:
+    MJX's own elliptic-cone Hessian (mjx_solver.stock_step, the baseline of mjx_solver);
+    `ls_loop`: the line search's loop (EnvConfig.ls_loop, mjx_solver.linesearch_loop)."""
+    if ls_loop not in mjx_solver.LS_LOOPS:
+        raise ValueError(f"unknown ls_loop {ls_loop!r}; valid: {', '.join(mjx_solver.LS_LOOPS)}")
+    if stock_solver or stage_barriers:
+        if stock_solver and stage_barriers:
             raise ValueError("stage_barriers and stock_solver: choose one")
-        return mjx_solver.stock_step
-    return staged_step if stage_barriers else mjx.step
+        if ls_loop != "scan":
+            raise ValueError("ls_loop 'while' goes with the plain step only (no stage barriers, "
+                             "not the stock solver)")
+        return mjx_solver.stock_step if stock_solver else staged_step
+    return mjx_solver.step_with_ls_loop(ls_loop)
 
 
 def control_step(
@@ -668,13 +678,14 @@ def control_step(
     grip_action: jax.Array,
     n_substeps: int = 25,
     barriers: bool = False,
+    ls_loop: str = "scan",
 ) -> tuple[mjx.Data, ControllerState]:
     """One 20 Hz env step: n_substeps physics substeps, the goal set on the first only
-    (`barriers`: see physics_substep)."""
+    (`barriers`, `ls_loop`: see physics_substep)."""
 
     def body(i, carry):
         d, cs = carry
         return physics_substep(control, m, spec, d, cs, arm_action, grip_action, i == 0,
-                               barriers)
+                               barriers, ls_loop)
 
     return jax.lax.fori_loop(0, n_substeps, body, (d, cs))

@@ -91,6 +91,9 @@ class EnvConfig:
         step's cost (see SOLVER_CAPS and BENCHMARKS.md).
       solver_tolerance: the solver's tolerance (default SOLVER_TOLERANCE, 1e-6; None keeps the
         scene's exported 1e-8, which float32 never reaches: see SOLVER_TOLERANCE).
+      ls_loop: the solver's line-search loop: "scan" (MJX's, the default: under vmap every
+        line-search step runs for every world) or "while" (a while_loop, the batch's largest
+        count of steps; the same arithmetic: mjx_solver.linesearch_loop).
       stage_barriers: optimization barriers between the physics stages of every substep
         (controllers.physics_substep), so that XLA fuses no kernel across them. Off by default;
         on the H200 the fused vmapped mjx.step of the Door scenes ran 10-50x slower than its
@@ -110,6 +113,7 @@ class EnvConfig:
     solver_iterations: int | None = SOLVER_CAPS[0]
     ls_iterations: int | None = SOLVER_CAPS[1]
     solver_tolerance: float | None = SOLVER_TOLERANCE
+    ls_loop: str = "scan"
     stage_barriers: bool = False
     max_contact_points: int | None = CONTACT_CAP
 
@@ -126,6 +130,10 @@ class EnvConfig:
                 raise ValueError(f"{name} must be >= 1 or None, got {v}")
         if self.solver_tolerance is not None and not self.solver_tolerance > 0:
             raise ValueError(f"solver_tolerance must be > 0 or None, got {self.solver_tolerance}")
+        if self.ls_loop not in ("scan", "while"):
+            raise ValueError(f"unknown ls_loop {self.ls_loop!r}; valid: scan, while")
+        if self.ls_loop != "scan" and self.stage_barriers:
+            raise ValueError("ls_loop 'while' and stage_barriers: choose one")
 
 
 @flax.struct.dataclass
@@ -324,7 +332,8 @@ class Env:
         m = self.model(state.info["model"])
         arm_a, grip_a = self.split_action(jnp.asarray(action, state.data.qpos.dtype))
         d, cs = ctl.control_step(self.cfg.control, m, self.arm, state.data, state.info["ctrl"],
-                                 arm_a, grip_a, self.cfg.n_substeps, self.cfg.stage_barriers)
+                                 arm_a, grip_a, self.cfg.n_substeps, self.cfg.stage_barriers,
+                                 self.cfg.ls_loop)
         tstate = self.task.after_step(m, d, state.info["tstate"])
         terms = self.task.reward_terms(m, d, tstate)
         reward = jnp.asarray(self.task.reward(terms), jnp.float32)

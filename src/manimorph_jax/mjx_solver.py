@@ -28,6 +28,15 @@ they agree). The sum is reordered, so results agree to float rounding, not bit f
 On the 2-core CPU, Jaco_Door at 64 worlds: 717 -> 1,146 steps/s per step, XLA temporaries
 55.3 -> 11.2 MiB (BENCHMARKS.md, session 8).
 
+`linesearch_loop("while")` (a context manager; EnvConfig.ls_loop, the benchmarks' `--ls-loop`)
+traces MJX's line search as a `jax.lax.while_loop` instead of its `scan` of `ls_iterations`
+conditional steps: under vmap the scan runs every step for every world, the while_loop the
+batch's largest count. The same arithmetic, bit for bit. With the envs' solver tolerance
+(env.SOLVER_TOLERANCE) most substeps need one Newton iteration and few line-search steps, and
+a 16384-world batch is estimated at 0.61-0.65x the scan's line-search steps
+(benchmarks/diag_solver_iters.py, BENCHMARKS.md session 16); at MuJoCo's 1e-8 it saved nothing
+(session 11). Off by default until a GPU measures it.
+
 This uses MJX's private solver module (`Context`, `_update_gradient`, `support.full_m`), so it
 is tied to the pinned mujoco-mjx (pyproject: >= 3.17.0, < 3.18); tests/test_mjx_solver.py
 checks it against MJX's own function and fails if the solver's internals change.
@@ -79,6 +88,56 @@ def update_gradient(m, d, ctx):
     h = 0.5 * (h + h.T)  # as MJX: symmetric before the Cholesky factorisation
     mgrad = jax.scipy.linalg.cho_solve(jax.scipy.linalg.cho_factor(h), grad)
     return ctx.replace(grad=grad, Mgrad=mgrad)
+
+
+LS_LOOPS = ("scan", "while")
+
+
+def while_loop_ls(cond_fun, body_fun, init_val, max_iter):
+    """Drop-in for MJX's `solver._while_loop_scan` (the line search's loop): a while_loop that
+    stops once `cond_fun` is false or after `max_iter` iterations, as the scan's steps do."""
+
+    def cond(carry):
+        i, val = carry
+        return (i < max_iter) & cond_fun(val)
+
+    return jax.lax.while_loop(cond, lambda c: (c[0] + 1, body_fun(c[1])), (0, init_val))[1]
+
+
+@contextlib.contextmanager
+def linesearch_loop(kind: str = "scan") -> Iterator[None]:
+    """Trace MJX's line search inside the block as a while_loop ("while"), or as it is
+    ("scan": MJX's scan, or whatever a benchmark has patched in); the solver looks the loop up
+    by name at trace time."""
+    if kind not in LS_LOOPS:
+        raise ValueError(f"unknown line-search loop {kind!r}; valid: {', '.join(LS_LOOPS)}")
+    if kind == "scan":
+        yield
+        return
+    before = _mjx_solver._while_loop_scan
+    _mjx_solver._while_loop_scan = while_loop_ls
+    try:
+        yield
+    finally:
+        _mjx_solver._while_loop_scan = before
+
+
+def solve(m, d, ls_loop: str = "scan"):
+    """mjx.solve with the line search traced as `ls_loop` (see linesearch_loop)."""
+    with linesearch_loop(ls_loop):
+        return mjx.solve(m, d)
+
+
+def step_with_ls_loop(ls_loop: str = "scan"):
+    """mjx.step with the line search traced as `ls_loop` (see linesearch_loop)."""
+    if ls_loop == "scan":
+        return mjx.step
+
+    def step(m, d):
+        with linesearch_loop(ls_loop):
+            return mjx.step(m, d)
+
+    return step
 
 
 def install() -> None:
