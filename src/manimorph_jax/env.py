@@ -46,10 +46,12 @@ SOLVER_TOLERANCE = 1e-6
 
 The scenes keep MuJoCo's 1e-8 from robosuite, a float64 figure: MJX's Newton loop stops when
 the rescaled gradient or the last iteration's improvement falls below it, and in float32 the
-gradient after a converged Newton step stays near 1e-7, above 1e-8. Every substep then runs a
+gradient after a converged Newton step stays above 1e-8 (below 1e-6 in most substeps: the
+counts below). Every substep then runs a
 second Newton iteration (Hessian, factorisation and a line search that finds no lower cost,
-often to its cap) that changes nothing. At 1e-6, 79 % of the substeps of a Sawyer Lift OSC run
-stop after the first iteration instead of 0.1 % (benchmarks/diag_solver_iters.py), the scripted
+often to its cap) that changes nothing. At 1e-6, 81 % of the substeps of a Sawyer Lift OSC run
+stop after the first iteration instead of 0.3 % (16 worlds x 521 substeps; IIWA Door 72 %, Jaco
+Wipe 96 %, against 0 %: benchmarks/diag_solver_iters.py), the scripted
 Sawyer Lift grasp lifts the cube in the same 16 of 16 worlds with returns within 0.3 (37.65
 against 37.87), and its trajectories move less from 1e-8's than a rounding-only change does
 (MJX's own Hessian instead of mjx_solver's: largest qpos difference 3.8e-5 against 7.6e-5

@@ -31,7 +31,7 @@ On the 2-core CPU, Jaco_Door at 64 worlds: 717 -> 1,146 steps/s per step, XLA te
 `linesearch_loop("while")` (a context manager; EnvConfig.ls_loop, the benchmarks' `--ls-loop`)
 traces MJX's line search as a `jax.lax.while_loop` instead of its `scan` of `ls_iterations`
 conditional steps: under vmap the scan runs every step for every world, the while_loop the
-batch's largest count. The same arithmetic, bit for bit. With the envs' solver tolerance
+batch's largest count. The same arithmetic (bit for bit on the 2-core CPU). With the envs' solver tolerance
 (env.SOLVER_TOLERANCE) most substeps need one Newton iteration and few line-search steps, and
 a 16384-world batch is estimated at 0.61-0.65x the scan's line-search steps
 (benchmarks/diag_solver_iters.py, BENCHMARKS.md session 16); at MuJoCo's 1e-8 it saved nothing
