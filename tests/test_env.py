@@ -437,17 +437,20 @@ def test_joint_velocity_trajectory_matches_robosuite():
     assert err < 0.01, f"max eef deviation {err * 100:.2f} cm over 1 s"
 
 
-def test_ls_loop_reaches_the_env_step():
-    """EnvConfig.ls_loop "while": the env's substeps trace the solver's line search as a
-    while_loop (more while loops in the step's program than with MJX's scan)."""
+def test_ls_loop_reaches_the_env_step(monkeypatch):
+    """EnvConfig.ls_loop "while": the env's substeps call the solver with it (that
+    mjx_solver.solve then traces a while_loop is tests/test_physics_options.py's)."""
+    from manimorph_jax import mjx_solver
+
     # The toy arm has no constraint rows (MJX then skips the solver); limited fingers add some.
     m = mujoco.MjModel.from_xml_string(ARM_XML.replace(
         'type="slide" axis="0 1 0"/>', 'type="slide" axis="0 1 0" limited="true" range="-0.03 0.03"/>'))
     spec = ctl.ArmSpec.from_mj_model(m, "toy", gripper_type="RethinkGripper", init_qpos=INIT)
     scene = ToyScene(m, mjx.put_model(m), spec)
-    counts = {}
-    for kind in ("scan", "while"):
-        e = env_lib.Env(scene, ReachTask(scene), env_lib.EnvConfig(ls_loop=kind, n_substeps=1))
-        s = e.reset(jax.random.PRNGKey(0))
-        counts[kind] = str(jax.make_jaxpr(e.step)(s, jnp.zeros((N_MAX, A_SLOT)))).count("while[")
-    assert counts["while"] > counts["scan"], counts
+    seen, solve = [], mjx_solver.solve
+    monkeypatch.setattr(mjx_solver, "solve", lambda m, d, ls_loop="scan": seen.append(ls_loop) or solve(m, d, ls_loop))
+    e = env_lib.Env(scene, ReachTask(scene), env_lib.EnvConfig(ls_loop="while", n_substeps=1))
+    s = jax.eval_shape(e.reset, jax.random.PRNGKey(0))  # shapes only: nothing runs
+    jaxpr = str(jax.make_jaxpr(e.step)(s, jax.ShapeDtypeStruct((N_MAX, A_SLOT), jnp.float32)))
+    assert seen == ["while"], seen
+    assert "while[" in jaxpr

@@ -149,8 +149,9 @@ def test_contact_cap_full_metric_and_the_envs_default_cap(worlds):
         scenes.with_contact_cap(tiny, 4)
 
 
-def _newton_iterations(mx, d, steps: int) -> list[int]:
-    """Newton iterations of each of `steps` mjx.steps of one world, counted at run time (a host
+def _newton_iterations(models, d, steps: int) -> list[list[int]]:
+    """Per model (one structure; the model is the program's argument, so one compile): the
+    Newton iterations of each of `steps` mjx.steps of one world, counted at run time (a host
     callback in each call of MJX's line search, one per Newton iteration); unbatched, so the
     loop runs only what this world needs."""
     from mujoco.mjx._src import solver as mjx_solver_mod
@@ -164,15 +165,18 @@ def _newton_iterations(mx, d, steps: int) -> list[int]:
 
     mjx_solver_mod._linesearch = counted
     try:
-        step = jax.jit(mjx.step).lower(mx, d).compile()  # traced with the counter, here
+        step = jax.jit(mjx.step).lower(models[0], d).compile()  # traced with the counter, here
     finally:
         mjx_solver_mod._linesearch = orig
     out = []
-    for _ in range(steps):
-        before = len(calls)
-        d = jax.block_until_ready(step(mx, d))
-        jax.effects_barrier()
-        out.append(len(calls) - before)
+    for mx in models:
+        counts, dd = [], d
+        for _ in range(steps):
+            before = len(calls)
+            dd = jax.block_until_ready(step(mx, dd))
+            jax.effects_barrier()
+            counts.append(len(calls) - before)
+        out.append(counts)
     return out
 
 
@@ -190,7 +194,9 @@ def test_float32_tolerance_ends_the_newton_loop_sooner_with_the_same_physics(wor
     for a, b in ((out.qpos, reference.qpos), (out.qvel, reference.qvel)):
         np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=0, atol=1e-5)
     one = jax.tree_util.tree_map(lambda x: x[0], d)
-    n8, n6 = _newton_iterations(mx, one, 6), _newton_iterations(mx6, one, 6)
+    same_type = mx6.replace(opt=mx6.opt.replace(tolerance=jnp.asarray(
+        env_lib.SOLVER_TOLERANCE, mx.opt.tolerance.dtype)))  # the compiled program's argument type
+    n8, n6 = _newton_iterations([mx, same_type], one, 6)
     assert min(n8) >= 2, n8
     assert sum(n6) < sum(n8), (n6, n8)
 
