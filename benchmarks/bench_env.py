@@ -35,6 +35,7 @@ from manimorph_jax import controllers as ctl
 from manimorph_jax import env as env_lib
 from manimorph_jax import multi_env as menv
 from manimorph_jax.layout import A_SLOT, N_MAX
+from manimorph_jax.mjx_solver import LS_LOOPS
 
 RESULTS = pathlib.Path(__file__).resolve().parent / "results"
 
@@ -236,7 +237,7 @@ def main(argv=None) -> int:
     p.add_argument("--tolerance", type=env_lib.parse_tolerance, default=env_lib.SOLVER_TOLERANCE,
                    help="MJX solver tolerance, env and physics baseline (default: the envs' "
                         "SOLVER_TOLERANCE, 1e-6; 'scene': 1e-8)")
-    p.add_argument("--ls-loop", choices=("scan", "while"), default="scan",
+    p.add_argument("--ls-loop", choices=LS_LOOPS, default="scan",
                    help="the solver's line-search loop, env and physics baseline "
                         "(EnvConfig.ls_loop; default scan, MJX's)")
     p.add_argument("--seed", type=int, default=0)

@@ -50,6 +50,7 @@ class BenchConfig:
 
 def _parse(argv) -> BenchConfig:
     from manimorph_jax import env as env_lib  # jax is imported, its backends not yet started
+    from manimorph_jax.mjx_solver import LS_LOOPS
 
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--scenes", nargs="+", default=[], help="scene names (default: all)")
@@ -82,7 +83,7 @@ def _parse(argv) -> BenchConfig:
     p.add_argument("--stock-solver", action="store_true",
                    help="MJX's own Newton Hessian for the elliptic cone (a dense nefc x nefc "
                         "matrix) instead of manimorph_jax.mjx_solver's: the baseline")
-    p.add_argument("--ls-loop", choices=("scan", "while"), default="scan",
+    p.add_argument("--ls-loop", choices=LS_LOOPS, default="scan",
                    help="the solver's line-search loop: MJX's scan (default) or a while_loop "
                         "(EnvConfig.ls_loop)")
     p.add_argument("--max-run-s", type=float, default=20.0,

@@ -37,9 +37,9 @@ def main(argv=None) -> int:
     p.add_argument("--batches", nargs="+", type=int, default=[1, 16, 1024, 16384],
                    help="batch sizes to estimate the batched counts for")
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--tolerance", type=float, default=None,
+    p.add_argument("--tolerance", default="1e-6",
                    help="the solver's tolerance (default: the envs' SOLVER_TOLERANCE, 1e-6; "
-                        "the scenes' own is MuJoCo's 1e-8)")
+                        "'scene': the scenes' own, MuJoCo's 1e-8)")
     p.add_argument("--out", default=None, help="JSON results file")
     args = p.parse_args(argv)
     robot, _, task = args.scene.partition("_")
@@ -54,10 +54,12 @@ def main(argv=None) -> int:
     from manimorph_jax import env as env_lib
     from manimorph_jax.layout import A_SLOT, N_MAX
 
-    env = env_lib.make_env(robot, task.lower(), env_lib.EnvConfig(control=args.control))
-    if args.tolerance is not None:
-        env.mjx_model = env.mjx_model.replace(
-            opt=env.mjx_model.opt.replace(tolerance=args.tolerance))
+    try:
+        tolerance = env_lib.parse_tolerance(args.tolerance)
+    except ValueError as e:
+        p.error(str(e))
+    env = env_lib.make_env(robot, task.lower(), env_lib.EnvConfig(
+        control=args.control, solver_tolerance=tolerance))
     ls_cap = int(env.mjx_model.opt.ls_iterations)
     newton_cap = int(env.mjx_model.opt.iterations)
     log: list[tuple[int, int]] = []  # (newton iteration index, line-search steps) in call order

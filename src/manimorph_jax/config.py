@@ -90,7 +90,7 @@ class EnvConfig:
     solver_iterations: int | None = 8  # = manimorph_jax.env.SOLVER_CAPS (config stays jax-free)
     ls_iterations: int | None = 8
     solver_tolerance: float | None = 1e-6  # = manimorph_jax.env.SOLVER_TOLERANCE
-    ls_loop: str = "scan"
+    ls_loop: str = "scan"  # one of manimorph_jax.mjx_solver.LS_LOOPS (config stays jax-free)
     stage_barriers: bool = False
     max_contact_points: int | None = 32  # = manimorph_jax.env.CONTACT_CAP
 

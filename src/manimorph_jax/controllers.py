@@ -656,8 +656,6 @@ def step_fn(stage_barriers: bool, stock_solver: bool = False, ls_loop: str = "sc
     (the benchmarks' baseline for `EnvConfig.stage_barriers`); `stock_solver`: mjx.step with
     MJX's own elliptic-cone Hessian (mjx_solver.stock_step, the baseline of mjx_solver);
     `ls_loop`: the line search's loop (EnvConfig.ls_loop, mjx_solver.linesearch_loop)."""
-    if ls_loop not in mjx_solver.LS_LOOPS:
-        raise ValueError(f"unknown ls_loop {ls_loop!r}; valid: {', '.join(mjx_solver.LS_LOOPS)}")
     if stock_solver or stage_barriers:
         if stock_solver and stage_barriers:
             raise ValueError("stage_barriers and stock_solver: choose one")

@@ -27,6 +27,7 @@ from mujoco import mjx
 from manimorph_jax import controllers as ctl
 from manimorph_jax import graph as graph_lib
 from manimorph_jax.layout import A_SLOT, GRIPPER_SLOT, JOINT_SLOT, N_MAX, ROBOTS, TASKS, Obs
+from manimorph_jax.mjx_solver import LS_LOOPS
 
 SOLVER_CAPS = (8, 8)
 """Default (Newton, line-search) iteration caps of the constraint solver in the envs.
@@ -132,8 +133,8 @@ class EnvConfig:
                 raise ValueError(f"{name} must be >= 1 or None, got {v}")
         if self.solver_tolerance is not None and not self.solver_tolerance > 0:
             raise ValueError(f"solver_tolerance must be > 0 or None, got {self.solver_tolerance}")
-        if self.ls_loop not in ("scan", "while"):
-            raise ValueError(f"unknown ls_loop {self.ls_loop!r}; valid: scan, while")
+        if self.ls_loop not in LS_LOOPS:
+            raise ValueError(f"unknown ls_loop {self.ls_loop!r}; valid: {', '.join(LS_LOOPS)}")
         if self.ls_loop != "scan" and self.stage_barriers:
             raise ValueError("ls_loop 'while' and stage_barriers: choose one")
 

@@ -130,6 +130,8 @@ def solve(m, d, ls_loop: str = "scan"):
 
 def step_with_ls_loop(ls_loop: str = "scan"):
     """mjx.step with the line search traced as `ls_loop` (see linesearch_loop)."""
+    if ls_loop not in LS_LOOPS:
+        raise ValueError(f"unknown ls_loop {ls_loop!r}; valid: {', '.join(LS_LOOPS)}")
     if ls_loop == "scan":
         return mjx.step
 
