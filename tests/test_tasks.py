@@ -607,3 +607,54 @@ def test_env_resamples_model_per_world():
     assert np.all((pos[:, 0] >= -0.13) & (pos[:, 0] <= -0.11)) and np.ptp(pos[:, 0]) > 2e-3
     assert np.asarray(f["body_pos"]).shape == (16,) + door.mjx_model.body_pos.shape
     assert env_lib.make_env("IIWA", "door", env_lib.EnvConfig(randomize_model=False)).model_fields == ()
+
+
+@pytest.mark.parametrize("task_name", ["lift", "door", "wipe"])
+def test_reset_stages_give_the_full_forward_observation(task_name):
+    """Env.observed_stages (what a reset runs in place of mjx.forward: kinematics, CoM frames and,
+    where the task observes contacts, collision) computes every field the observation reads: on
+    robosuite's reference states (grasped cubes, open doors, arms on the table) the observation
+    from those stages equals the one after the full mjx.forward, to float rounding (the two are
+    separate XLA programs). Lift's grasp flag reads the contacts: without collision its
+    observation differs, so the check can fail."""
+    from manimorph_jax import controllers as ctl
+    from manimorph_jax import env as env_lib
+
+    ref = load_ref(task_name)
+    robot = "Sawyer" if "Sawyer" in robots_for(ref) else robots_for(ref)[0]
+    e = env_lib.make_env(robot, task_name, env_lib.EnvConfig(randomize_model=False))
+    pre = robot + "/"
+    mx = e.mjx_model
+    if task_name == "lift":
+        mx = T.set_object_size(mx, e.task.idx, jnp.asarray(ref[pre + "cube_size"], jnp.float32))
+    qpos, qvel = map_states(ref, robot, e.scene.mj_model)
+    n = len(qpos)
+    body_pos = jnp.broadcast_to(mx.body_pos, (n,) + mx.body_pos.shape)
+    body_quat = jnp.broadcast_to(mx.body_quat, (n,) + mx.body_quat.shape)
+    if task_name == "door":
+        r = e.task.idx.door_root
+        body_pos = body_pos.at[:, r].set(jnp.asarray(ref[pre + "door_pos"], jnp.float32))
+        body_quat = body_quat.at[:, r].set(jnp.asarray(ref[pre + "door_quat"], jnp.float32))
+    d0 = mjx.make_data(mx)
+    cs = ctl.init_controller_state(e.arm, jnp.asarray(e.arm.init_qpos, jnp.float32))
+    ts = common.initial_state()
+
+    def obs(stages, q, v, bp, bq):
+        m = mx.replace(body_pos=bp, body_quat=bq)
+        d = stages(m, d0.replace(qpos=q.astype(d0.qpos.dtype), qvel=v.astype(d0.qvel.dtype)))
+        return e.observe(d, cs, ts, m).tokens
+
+    def no_collision(m, d):
+        return mjx.com_pos(m, mjx.kinematics(m, d))
+
+    args = (jnp.asarray(qpos), jnp.asarray(qvel), body_pos, body_quat)
+    run = {name: np.asarray(jax.jit(jax.vmap(lambda *a, s=s: obs(s, *a)))(*args))
+           for name, s in [("stages", e.observed_stages), ("forward", mjx.forward)]
+           + ([("no_collision", no_collision)] if task_name == "lift" else [])}
+    assert np.all(np.isfinite(run["forward"]))
+    np.testing.assert_allclose(run["stages"], run["forward"], rtol=1e-6, atol=1e-6)
+    if task_name == "lift":
+        grasp = run["forward"][:, e.graph.object_node, 30 + 16]  # OBJ_COLS, extras[0]
+        assert np.array_equal(grasp > 0.5, ref[pre + "grasp"].astype(bool)), "grasp flag vs robosuite"
+        assert grasp.max() == 1.0 and grasp.min() == 0.0
+        assert not np.allclose(run["no_collision"], run["forward"], atol=1e-6)

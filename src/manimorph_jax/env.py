@@ -287,6 +287,24 @@ class Env:
         return jnp.all(c.dist < c.includemargin)
 
     # ------------------------------------------------------------------ reset / step
+    def observed_stages(self, m, d: mjx.Data) -> mjx.Data:
+        """The stages of mjx.forward a fresh episode's observation reads: kinematics and CoM
+        frames, plus collision where the task observes contacts (Lift's grasp flag;
+        `observes_contacts`, default True).
+
+        The dynamics stages (composite inertia, RNE, constraints, the solver, sensors) are not
+        run at a reset: every physics substep recomputes them from qpos and qvel before reading
+        them (controllers.physics_substep), so the trajectory is the same as after a full
+        mjx.forward, and `step`, which computes a fresh reset for every world at every step
+        (vmapped auto-reset), does not carry a second copy of the physics step (18-27 % of one
+        group's env-rollout program: BENCHMARKS.md, session 17). A reset State's data
+        holds those fields unset (make_data's zeros) until its first step.
+        """
+        d = mjx.com_pos(m, mjx.kinematics(m, d))
+        if getattr(self.task, "observes_contacts", True):
+            d = mjx.collision(m, d)
+        return d
+
     def reset(self, key: jax.Array) -> State:
         """A fresh episode: robosuite's noisy arm init pose, gripper init, task placement."""
         k_noise, k_task, k_next, k_model = jax.random.split(key, 4)
@@ -300,7 +318,7 @@ class Env:
         d = d.replace(qpos=qpos, qvel=jnp.zeros_like(d.qvel), ctrl=jnp.zeros_like(d.ctrl),
                       act=jnp.zeros_like(d.act))
         d, tstate = self.task.reset(k_task, m, d)
-        d = mjx.forward(m, d)
+        d = self.observed_stages(m, d)
         cs = ctl.init_controller_state(self.arm, q_arm)
         obs = self.observe(d, cs, tstate, m)
         terms = self.task.reward_terms(m, d, tstate)

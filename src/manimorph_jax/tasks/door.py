@@ -58,6 +58,8 @@ class Door:
     model_fields = ("body_pos", "body_quat")
     """mjx.Model fields `randomize_model` changes (the door root's pose)."""
     model_changes_context = False
+    observes_contacts = False
+    """The observation reads no contact, only joints and frames (Env.observed_stages)."""
 
     def reset(self, key: jax.Array, mjx_model, data) -> tuple[Any, TaskState]:
         """Closes and latches the door (hinge and handle qpos/qvel = 0, robosuite's initial state).

@@ -61,6 +61,8 @@ class Lift:
 
     model_changes_context = True
     """The sampled size and mass are part of the object node's context."""
+    observes_contacts = True
+    """The object features' grasp flag reads the contacts (Env.observed_stages)."""
 
     # ---------------------------------------------------------------- reset
     def reset(self, key: jax.Array, mjx_model, data) -> tuple[Any, TaskState]:
@@ -68,8 +70,8 @@ class Lift:
 
         x, y ~ U(range) around the table centre, z = table top + z_offset + bottom offset (from
         the object geom size in `mjx_model`, so size overrides are honoured), zero velocity.
-        Only the object's qpos/qvel change: call mjx.forward (the env does) before reading
-        kinematics.
+        Only the object's qpos/qvel change: run the kinematics (the env's observed_stages) before
+        reading positions.
 
         Returns:
           (data, task state).

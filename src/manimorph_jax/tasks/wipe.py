@@ -156,6 +156,10 @@ class Wipe:
     cfg: WipeConfig
     name: str = "wipe"
 
+    observes_contacts = False
+    """The observation reads no contact: its gripper-contact flag comes from the force buffer of
+    TaskState (Env.observed_stages)."""
+
     @property
     def horizon(self) -> int:
         return self.cfg.horizon
