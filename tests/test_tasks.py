@@ -609,14 +609,29 @@ def test_env_resamples_model_per_world():
     assert env_lib.make_env("IIWA", "door", env_lib.EnvConfig(randomize_model=False)).model_fields == ()
 
 
+
+_DATA_INPUTS = {"qpos", "qvel", "act", "history", "ctrl", "qacc_warmstart", "mocap_pos", "mocap_quat",
+                "qfrc_applied", "xfrc_applied", "time", "userdata", "plugin_state", "eq_active"}
+"""mjx.Data fields that are state or inputs, not computed by any stage of mjx.forward."""
+
+
+def _poisoned(d):
+    """d with every float field that a stage of mjx.forward computes set to NaN."""
+    def f(path, x):
+        names = {getattr(k, "name", None) for k in path}
+        if names & _DATA_INPUTS or not jnp.issubdtype(x.dtype, jnp.floating):
+            return x
+        return jnp.full_like(x, jnp.nan)
+    return jax.tree_util.tree_map_with_path(f, d)
+
+
 @pytest.mark.parametrize("task_name", ["lift", "door", "wipe"])
-def test_reset_stages_give_the_full_forward_observation(task_name):
+def test_reset_stages_compute_everything_the_observation_reads(task_name):
     """Env.observed_stages (what a reset runs in place of mjx.forward: kinematics, CoM frames and,
     where the task observes contacts, collision) computes every field the observation reads: on
-    robosuite's reference states (grasped cubes, open doors, arms on the table) the observation
-    from those stages equals the one after the full mjx.forward, to float rounding (the two are
-    separate XLA programs). Lift's grasp flag reads the contacts: without collision its
-    observation differs, so the check can fail."""
+    robosuite's reference states (grasped cubes, open doors, arms on the table), the observation
+    is bit for bit the same when every field a forward stage computes starts as NaN (one
+    program, two inputs), and Lift's grasp flag, which reads the contacts, is robosuite's."""
     from manimorph_jax import controllers as ctl
     from manimorph_jax import env as env_lib
 
@@ -639,22 +654,19 @@ def test_reset_stages_give_the_full_forward_observation(task_name):
     cs = ctl.init_controller_state(e.arm, jnp.asarray(e.arm.init_qpos, jnp.float32))
     ts = common.initial_state()
 
-    def obs(stages, q, v, bp, bq):
+    def obs(d0, q, v, bp, bq):
         m = mx.replace(body_pos=bp, body_quat=bq)
-        d = stages(m, d0.replace(qpos=q.astype(d0.qpos.dtype), qvel=v.astype(d0.qvel.dtype)))
+        d = e.observed_stages(m, d0.replace(qpos=q.astype(d0.qpos.dtype), qvel=v.astype(d0.qvel.dtype)))
         return e.observe(d, cs, ts, m).tokens
 
-    def no_collision(m, d):
-        return mjx.com_pos(m, mjx.kinematics(m, d))
-
+    f = jax.jit(jax.vmap(obs, in_axes=(None, 0, 0, 0, 0)))
     args = (jnp.asarray(qpos), jnp.asarray(qvel), body_pos, body_quat)
-    run = {name: np.asarray(jax.jit(jax.vmap(lambda *a, s=s: obs(s, *a)))(*args))
-           for name, s in [("stages", e.observed_stages), ("forward", mjx.forward)]
-           + ([("no_collision", no_collision)] if task_name == "lift" else [])}
-    assert np.all(np.isfinite(run["forward"]))
-    np.testing.assert_allclose(run["stages"], run["forward"], rtol=1e-6, atol=1e-6)
+    clean, poisoned = np.asarray(f(d0, *args)), np.asarray(f(_poisoned(d0), *args))
+    bad = _poisoned(d0)
+    assert np.isnan(np.asarray(bad.qfrc_bias)).all() and np.isnan(np.asarray(bad.xpos)).all()
+    assert np.isnan(np.asarray(bad._impl.M)).all() and not np.isnan(np.asarray(bad.qpos)).any()
+    assert np.all(np.isfinite(clean)) and np.array_equal(clean, poisoned)
     if task_name == "lift":
-        grasp = run["forward"][:, e.graph.object_node, 30 + 16]  # OBJ_COLS, extras[0]
+        grasp = clean[:, e.graph.object_node, 30 + 16]  # OBJ_COLS, extras[0]
         assert np.array_equal(grasp > 0.5, ref[pre + "grasp"].astype(bool)), "grasp flag vs robosuite"
         assert grasp.max() == 1.0 and grasp.min() == 0.0
-        assert not np.allclose(run["no_collision"], run["forward"], atol=1e-6)
