@@ -634,6 +634,7 @@ def test_reset_stages_compute_everything_the_observation_reads(task_name):
     program, two inputs), and Lift's grasp flag, which reads the contacts, is robosuite's."""
     from manimorph_jax import controllers as ctl
     from manimorph_jax import env as env_lib
+    from manimorph_jax.graph import OBJ_COLS
 
     ref = load_ref(task_name)
     robot = "Sawyer" if "Sawyer" in robots_for(ref) else robots_for(ref)[0]
@@ -661,12 +662,12 @@ def test_reset_stages_compute_everything_the_observation_reads(task_name):
 
     f = jax.jit(jax.vmap(obs, in_axes=(None, 0, 0, 0, 0)))
     args = (jnp.asarray(qpos), jnp.asarray(qvel), body_pos, body_quat)
-    clean, poisoned = np.asarray(f(d0, *args)), np.asarray(f(_poisoned(d0), *args))
     bad = _poisoned(d0)
+    clean, poisoned = np.asarray(f(d0, *args)), np.asarray(f(bad, *args))
     assert np.isnan(np.asarray(bad.qfrc_bias)).all() and np.isnan(np.asarray(bad.xpos)).all()
     assert np.isnan(np.asarray(bad._impl.M)).all() and not np.isnan(np.asarray(bad.qpos)).any()
     assert np.all(np.isfinite(clean)) and np.array_equal(clean, poisoned)
     if task_name == "lift":
-        grasp = clean[:, e.graph.object_node, 30 + 16]  # OBJ_COLS, extras[0]
+        grasp = clean[:, e.graph.object_node, OBJ_COLS.start + 16]  # object features' extras[0]
         assert np.array_equal(grasp > 0.5, ref[pre + "grasp"].astype(bool)), "grasp flag vs robosuite"
         assert grasp.max() == 1.0 and grasp.min() == 0.0
