@@ -49,9 +49,10 @@ def bench(cfg, episodes: int, max_worlds: int, repeats: int, ckpt: str | None) -
     else:
         params, norm = _random_params(ev, jax.random.PRNGKey(1))
     p = (params, norm, jnp.float32(0.0))
+    t_compile = ev.rollout.compile(p, jax.random.PRNGKey(0), log=lambda m: print(m, flush=True))
     t0 = time.perf_counter()
     jax.block_until_ready(ev.rollout(p, jax.random.PRNGKey(0)))
-    t_first = time.perf_counter() - t0
+    t_first = time.perf_counter() - t0 + t_compile
     times = []
     for r in range(repeats):
         t0 = time.perf_counter()
@@ -64,7 +65,7 @@ def bench(cfg, episodes: int, max_worlds: int, repeats: int, ckpt: str | None) -
     return {
         "experiment": cfg.name, "groups": n_groups, "episodes_per_group": episodes,
         "worlds_per_group": worlds, "rounds": rounds, "episode_length": ev.episode_length,
-        "build_s": t_build, "first_call_s": t_first, "eval_s": t_eval, "eval_all_s": times,
+        "build_s": t_build, "compile_s": t_compile, "first_call_s": t_first, "eval_s": t_eval, "eval_all_s": times,
         "episodes_per_s": episodes * n_groups / t_eval, "env_steps_per_s": env_steps / t_eval,
         "success_mean": float(sum(r["success"] for r in rows) / len(rows)),
         "recompiles": ev.rollout.cache_size() - 1,

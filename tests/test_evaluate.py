@@ -556,6 +556,10 @@ def test_worker_traced_evaluation_matches_in_process():
     params = (nets.init(key, obs), ppo.init_normalizer(obs.tokens.shape[-1], obs.tokens.shape[-2]),
               jnp.float32(1.0))
     a, _ = local(params, key)
+    lines: list[str] = []
+    assert remote.compile(params, key, log=lines.append) > 0
+    assert sum("traced after" in m for m in lines) == 2, lines  # progress per worker job
+    assert remote.compile(params, key) == 0.0  # compiled once; the call below reuses it
     b, _ = remote(params, key)
     from manimorph_jax import compile_procs
 
@@ -564,3 +568,25 @@ def test_worker_traced_evaluation_matches_in_process():
     for x, y in zip(jax.tree.leaves(a), jax.tree.leaves(b)):
         np.testing.assert_allclose(np.asarray(x), np.asarray(y), rtol=1e-5, atol=1e-6)
     assert float(jnp.abs(a.ret).sum()) > 0  # real episodes, not zeros
+
+
+def test_evaluator_worker_jobs_rebuild_its_config(monkeypatch):
+    """build_evaluator where trace workers are on (>= 4 CPUs; forced here): each worker job's
+    config, sent as JSON, rebuilds as evaluate.part_programs rebuilds it (config.from_dict)
+    into the evaluator's own config. Session 18's H100 run of bench_eval failed there: the
+    evaluator named its config "_", which the registry does not hold."""
+    from manimorph_jax import compile_procs
+
+    monkeypatch.setattr(compile_procs, "default_workers", lambda n: min(n, 2))
+    base = config.get_experiment("multi_osc")
+    cfg = dataclasses.replace(base, env=dataclasses.replace(base.env, groups=base.env.groups[:2]),
+                              ppo=dataclasses.replace(base.ppo, num_envs=2))
+    ev = evaluate.build_evaluator(cfg, 1, 5)
+    remote = ev.rollout._remote
+    assert remote is not None and remote.builder == "manimorph_jax.evaluate:part_programs"
+    assert [job["part"] for job in remote.jobs] == [0, 1]
+    want = evaluate.eval_config(cfg, 5)
+    for job in remote.jobs:
+        got = config.from_dict(json.loads(json.dumps(job["experiment"])))
+        assert (got.name, got.env, got.ppo, got.net) == (want.name, want.env, want.ppo, want.net)
+        assert job["worlds_per_group"] == 1

@@ -168,12 +168,33 @@ class RolloutFn:
         key = jax.device_put(key, dev)
         if self._parts is None:
             return self._jitted(params, key)
-        sig = (jax.tree.structure((params, key)),
-               tuple((x.shape, x.dtype) for x in jax.tree.leaves((params, key))))
-        if sig not in self._compiled:
-            self._compiled[sig] = self._compile_remote(params, key) or self._compile(params, key)
-        outs = [c(params, key) for c in self._compiled[sig]]
+        self.compile(params, key)
+        outs = [c(params, key) for c in self._compiled[self._signature(params, key)]]
         return jax.tree.map(lambda *xs: jnp.concatenate(xs), *outs), None
+
+    @staticmethod
+    def _signature(params, key):
+        return (jax.tree.structure((params, key)),
+                tuple((x.shape, x.dtype) for x in jax.tree.leaves((params, key))))
+
+    def compile(self, params: Any, key: jax.Array, log: Callable[[str], None] | None = None) -> float:
+        """Compiles the per-part programs for inputs shaped like (params, key), once (a call
+        does it too, silently); `log` gets a line per part traced and compiled. Returns the
+        seconds it took (0.0 where nothing was left to compile or there are no parts)."""
+        if self._parts is None:
+            return 0.0
+        sig = self._signature(params, key)
+        if sig in self._compiled:
+            return 0.0
+        t0 = time.perf_counter()
+        if log:
+            log(f"compiling the evaluation: {len(self._parts)} programs, one per group"
+                + (f", traced in {self._remote.workers or len(self._parts)} worker processes"
+                   if self._remote is not None else ""))
+        self._compiled[sig] = self._compile_remote(params, key, log) or self._compile(params, key)
+        if log:
+            log(f"compiled the evaluation in {time.perf_counter() - t0:.1f} s")
+        return time.perf_counter() - t0
 
     def _compile(self, params, key) -> list[Any]:
         from manimorph_jax import xla_env
@@ -181,7 +202,7 @@ class RolloutFn:
         done, _, _ = xla_env.compile_all({i: f.lower(params, key) for i, f in enumerate(self._parts)})
         return [done[i] for i in range(len(self._parts))]
 
-    def _compile_remote(self, params, key) -> list[Any] | None:
+    def _compile_remote(self, params, key, log=None) -> list[Any] | None:
         """The parts traced in worker processes; None (compile here) where the workers'
         programs take other inputs than these params."""
         if self._remote is None:
@@ -189,7 +210,7 @@ class RolloutFn:
         from manimorph_jax import compile_procs
 
         progs, _ = compile_procs.compile_in_processes(
-            self._remote.builder, self._remote.jobs, self._remote.workers)
+            self._remote.builder, self._remote.jobs, self._remote.workers, log=log)
         out = [progs["eval", i] for i in range(len(self._parts))]
         want = [(tuple(x.shape), jnp.dtype(x.dtype)) for x in jax.tree.leaves((params, key))]
         if any(p.in_tree != jax.tree.structure((params, key)) or want != [
@@ -596,19 +617,22 @@ class Evaluator(NamedTuple):
 def build_evaluator(cfg: Any, worlds_per_group: int, episode_length: int | None = None) -> Evaluator:
     """Env with `worlds_per_group` worlds in each of cfg.env.groups, networks, jitted rollout.
 
-    Cached on (env, ppo, net configs, worlds, length): repeated evaluations of one experiment
-    in a process (tests, several checkpoints of a run) reuse the compiled program.
+    Cached on (name, env, ppo, net configs, worlds, length): repeated evaluations of one
+    experiment in a process (tests, several checkpoints of a run) reuse the compiled program.
     """
     cfg = eval_config(cfg, episode_length)
-    return _build_evaluator(cfg.env, cfg.ppo, cfg.net, int(worlds_per_group))
+    return _build_evaluator(cfg.name, cfg.env, cfg.ppo, cfg.net, int(worlds_per_group))
 
 
 @functools.lru_cache(maxsize=4)
-def _build_evaluator(env_cfg: Any, ppo_cfg: Any, net_cfg: Any, worlds_per_group: int) -> Evaluator:
+def _build_evaluator(name: str, env_cfg: Any, ppo_cfg: Any, net_cfg: Any,
+                     worlds_per_group: int) -> Evaluator:
     from manimorph_jax import train
     from manimorph_jax.config import ExperimentConfig
 
-    cfg = ExperimentConfig(name="_", env=env_cfg, ppo=ppo_cfg, net=net_cfg)
+    # The name stays: worker processes rebuild this config from its registered experiment
+    # (config.from_dict), and an unregistered name fails there.
+    cfg = ExperimentConfig(name=name, env=env_cfg, ppo=ppo_cfg, net=net_cfg)
     env = train.make_env(cfg, worlds_per_group)
     nets = train.make_networks(cfg, env)
     rollout = make_rollout_fn(env, network_policy(nets, cfg.ppo), cfg.env.episode_length,
@@ -654,10 +678,12 @@ def evaluate_state(evaluator: Evaluator, state: Any, key: jax.Array, episodes: i
             raise ValueError(f"unknown mode {mode!r}; valid: {', '.join(MODES)}")
         noise = jnp.asarray(1.0 if mode == "stochastic" else 0.0, jnp.float32)
         params = (net_params, normalizer, noise)
+        compiled = evaluator.rollout.compile(params, key, log) if log and i == 0 else 0.0
         t0 = time.perf_counter()
         if log:
             log(f"{mode}: {episodes} episodes per group, {len(evaluator.slices)} groups, "
-                f"{evaluator.episode_length} steps each" + ("" if i else " (first call compiles)"))
+                f"{evaluator.episode_length} steps each"
+                + ("" if i or compiled else " (first call compiles)"))
         rows, _ = evaluate_policy(evaluator.rollout, params, jax.random.fold_in(key, i),
                                   evaluator.slices, episodes)
         out[mode] = [{"mode": mode, **r} for r in rows]
