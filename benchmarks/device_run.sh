@@ -11,6 +11,8 @@
 # TRAIN_ARGS, ...) pass through. A shorter run of capped physics for scenes not yet measured:
 #   PHYS_SCENES="IIWA_Lift Kinova3_Lift IIWA_Door" PHYS_ARGS="--max-contact-points 32 --batches 16384" \
 #   T_PHYS=200 bash benchmarks/device_run.sh physics
+# Training with the ratio to an earlier env stage's physics (same kind of card):
+#   ENV_REF=benchmarks/results/gpu_s18/bench_env.json T_TRAIN=540 bash benchmarks/device_run.sh train
 set -u
 if [ ! -f /tmp/site/.done ]; then
     ls .whl/*.whl > /dev/null 2>&1 || { echo "no wheels in .whl/: run benchmarks/device_wheels.sh here and carry .whl" >&2; exit 2; }
@@ -21,6 +23,12 @@ fi
 export PYTHONPATH=/tmp/site:$PWD/src
 RES=${OUT:-/tmp/out}/res
 mkdir -p "$RES"
+# ENV_REF=<bench_env.json of an earlier call on the same kind of card> (e.g.
+# benchmarks/results/gpu_s18/bench_env.json, H100): the train stage's ratio to physics without
+# running the env stage again (physics_ratio.py refuses a bound from another card).
+if [ -n "${ENV_REF:-}" ] && [ ! -f "$RES/bench_env.json" ]; then
+    cp "$ENV_REF" "$RES/bench_env.json" || exit 2
+fi
 CARD=$(nvidia-smi --query-gpu=name --format=csv,noheader | head -1 | tr -c 'A-Za-z0-9\n' _)
 echo "card $CARD"
 python3 -c "import jax, mujoco, brax; from mujoco import mjx; print('jax', jax.__version__, jax.devices(), 'mujoco', mujoco.__version__, 'brax', brax.__version__)" || exit 2

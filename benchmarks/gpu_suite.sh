@@ -6,12 +6,12 @@
 # Stages (default: all, in this order), each under its own time limit (seconds, env vars):
 #   physics  bench_physics.py, all 12 task scenes at 1024/4096/16384 worlds, solver caps 8 / 8, no
 #            contact cap (the envs' 32: PHYS_ARGS="--max-contact-points 32")        (T_PHYS=900)
-#   env      bench_env.py, 12 groups (multi_osc), 8196 worlds (12 x 683, the trainer's split)  (T_ENV=240)
+#   env      bench_env.py, 12 groups (multi_osc), 8196 worlds (12 x 683, the trainer's split)  (T_ENV=420; session 18, H100: 350 s cold)
 #   train    bench_train.py, multi_osc at 8196 worlds (12 x 683), 2 timed iterations; then, where
-#            the env stage ran in OUTDIR, physics_ratio.py against its physics rollout  (T_TRAIN=360)
+#            the env stage ran in OUTDIR, physics_ratio.py against its physics rollout  (T_TRAIN=540)
 #   trainphys bench_physics.py on the 12 scenes at 683 worlds (a group's share), the envs' contact
 #            cap, then physics_ratio.py: train's throughput / pure physics       (T_TRAINPHYS=540)
-#   eval     bench_eval.py, multi_osc, 1000 episodes per scene of 100 steps              (T_EVAL=300)
+#   eval     bench_eval.py, multi_osc, 1000 episodes per scene of 100 steps              (T_EVAL=540; 250 s cold was too short)
 #   lift     sawyer_lift_osc training with --run.time-limit-s $LIFT_S (default 440)      (T_LIFT=560)
 #   flags    diag_xla_flags.py: XLA flag variants vs compile time and speed (not in the default set) (T_FLAGS=570)
 #   fusion   diag_step_fusion.py: Jaco_Door's mjx.step with MJX's own elliptic-cone Hessian
@@ -71,8 +71,8 @@ for s in $STAGES; do
                  --c-steps 1000 --out "$OUT_DIR/physics" \
                  --scenes ${PHYS_SCENES:-Jaco_Lift Jaco_Door Jaco_Wipe IIWA_Lift IIWA_Door IIWA_Wipe \
                  Kinova3_Lift Kinova3_Door Kinova3_Wipe Sawyer_Lift Sawyer_Door Sawyer_Wipe} ;;
-    env)     run env "${T_ENV:-240}" $PY benchmarks/bench_env.py --batch 8196 --steps 20 ${ENV_ARGS:-} --out "$OUT_DIR/bench_env" ;;
-    train)   run "train${TRAIN_TAG:-}" "${T_TRAIN:-360}" $PY benchmarks/bench_train.py --exp multi_osc --num-envs 8196 \
+    env)     run env "${T_ENV:-420}" $PY benchmarks/bench_env.py --batch 8196 --steps 20 ${ENV_ARGS:-} --out "$OUT_DIR/bench_env" ;;
+    train)   run "train${TRAIN_TAG:-}" "${T_TRAIN:-540}" $PY benchmarks/bench_train.py --exp multi_osc --num-envs 8196 \
                  --iterations 2 ${TRAIN_ARGS:-} --out "$OUT_DIR/bench_train${TRAIN_TAG:-}"
              [ -f "$OUT_DIR/bench_env.json" ] && [ -f "$OUT_DIR/bench_train${TRAIN_TAG:-}.json" ] && $PY benchmarks/physics_ratio.py \
                  --train "$OUT_DIR/bench_train${TRAIN_TAG:-}.json" --physics "$OUT_DIR/bench_env.json" \
@@ -83,7 +83,7 @@ for s in $STAGES; do
                  Kinova3_Lift Kinova3_Door Kinova3_Wipe Sawyer_Lift Sawyer_Door Sawyer_Wipe
              [ -f "$OUT_DIR/bench_train.json" ] && $PY benchmarks/physics_ratio.py --train "$OUT_DIR/bench_train.json" \
                  --physics "$OUT_DIR/physics_groups.json" --out "$OUT_DIR/train_ratio.json" | tee -a "$OUT_DIR/suite.log" ;;
-    eval)    run eval "${T_EVAL:-300}" $PY benchmarks/bench_eval.py --exp multi_osc --episodes 1000 \
+    eval)    run eval "${T_EVAL:-540}" $PY benchmarks/bench_eval.py --exp multi_osc --episodes 1000 \
                  --episode-length 100 --out "$OUT_DIR/bench_eval" ;;
     lift)    run lift "${T_LIFT:-560}" $PY -m manimorph_jax.train --exp sawyer_lift_osc --name gpu_suite \
                  --run.out-dir "$OUT_DIR/runs" --run.tensorboard false --run.time-limit-s "${LIFT_S:-440}" \

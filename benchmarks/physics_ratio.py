@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import sys
 from pathlib import Path
 
@@ -78,9 +79,23 @@ def is_env_bench(physics: dict) -> bool:
     return "rows" not in physics
 
 
+def card(device: str | None) -> str | None:
+    """The device kind in bench_train's ("gpu NVIDIA H100 80GB HBM3 x1") or bench_env's and
+    bench_physics' ("gpu:NVIDIA H100 80GB HBM3") device strings; None where unknown."""
+    if not device:
+        return None
+    kind = device.split(":", 1)[1] if ":" in device else device.partition(" ")[2]
+    return re.sub(r" x\d+$", "", kind).strip() or None
+
+
 def ratios(train: dict, physics: dict, substeps: int = SUBSTEPS) -> list[dict]:
     """One dict per bench_train row: the physics bound in env steps/s and the ratio to it."""
     groups = train["meta"]["groups"]
+    t_card = card(train["meta"].get("device"))
+    p_card = card(physics.get("device") if is_env_bench(physics) else physics.get("meta", {}).get("device"))
+    if t_card and p_card and t_card != p_card:
+        raise RatioError(f"training ran on {t_card}, the physics on {p_card}: take both on one "
+                         f"kind of card")
     if is_env_bench(physics):
         out = []
         for row in train["rows"]:

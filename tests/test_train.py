@@ -405,6 +405,13 @@ def test_physics_ratio_from_bench_env_needs_the_trainers_split():
     env["groups"][0]["batch"], env["groups"][1]["batch"] = 101, 99  # bench_env's own 200 split
     with pytest.raises(ratio.RatioError, match="needs 2 groups at 100: run bench_env.py --batch 200"):
         ratio.ratios(train, env)
+    # A bound from another card is refused (bench_train's and bench_env's device strings).
+    env["groups"][0]["batch"], env["groups"][1]["batch"] = 100, 100
+    train["meta"]["device"], env["device"] = "gpu NVIDIA H100 80GB HBM3 x1", "gpu:NVIDIA H100 80GB HBM3"
+    assert ratio.ratios(train, env)[0]["ratio_to_physics"] == pytest.approx(0.4)
+    env["device"] = "gpu:NVIDIA H200"
+    with pytest.raises(ratio.RatioError, match="training ran on NVIDIA H100 80GB HBM3, the physics on NVIDIA H200"):
+        ratio.ratios(train, env)
 
 
 def test_bench_train_refuses_a_world_count_the_groups_do_not_split(capsys):
