@@ -13,7 +13,10 @@ Measures, on whatever device JAX uses:
   - ratio env / physics (target >= 0.8).
 With worker processes (the default on >= 4 CPUs), each group is also timed alone as soon as its
 programs are compiled, and <out>.groups.json is rewritten after each: a run killed while the
-slowest groups compile keeps their ratio.
+slowest groups compile keeps their ratio. Those figures share the host with the compiles (on
+the H100 of session 18 the first Wipe groups timed at 0.31-0.66 of physics while the whole
+multi-env ran at 0.969); `--retime-groups` times each group alone again once every compile
+has ended.
 Prints a table and writes <out>.json and <out>.md. robosuite's own env.step() speed is read from
 benchmarks/results/robosuite_cpu.json when that file exists.
 """
@@ -172,6 +175,16 @@ def run_in_workers(args, groups: str) -> dict:
         log=lambda s: print(s, flush=True), on_done=on_done)
     print(f"traced and compiled in {info['wall_s']:.1f} s", flush=True)
     dt_env, dt_phys, outs = time_rollouts(progs, names, (k0, k1, k2))
+    if args.retime_groups:  # each group alone again, now that no compile shares the host
+        by_name = {r["group"]: r for r in per_group}
+        for n, spec in zip(names, specs):
+            e, ph, _ = time_rollouts(progs, [n], (k0, k1, k2))
+            by_name[n]["after_compile"] = {
+                "env_steps_per_s": spec.batch * args.steps / e,
+                "physics_steps_per_s": spec.batch * args.steps / ph, "ratio": ph / e}
+            print(f"{n} ({spec.batch} worlds) after every compile: env "
+                  f"{spec.batch * args.steps / e:,.0f} steps/s, physics "
+                  f"{spec.batch * args.steps / ph:,.0f}, ratio {ph / e:.3f}", flush=True)
     comp = info["compile_s"]
     b = sum(s.batch for s in specs)
     mean_r = sum(float(r.mean()) * s.batch for (_, r), s in zip(outs, specs)) / b
@@ -254,6 +267,9 @@ def main(argv=None) -> int:
                         "groups as one program each, back to back (default: one per group up to "
                         "the CPUs less one on >= 4 CPUs; 0: the multi-env as one program traced "
                         "here)")
+    p.add_argument("--retime-groups", action="store_true",
+                   help="with workers: time each group alone again after every compile has "
+                        "ended (the per-group figures taken during compiles share the host)")
     args = p.parse_args(argv)
     groups = args.groups or f"multi_{args.control}"
     if args.workers is None:
@@ -343,6 +359,14 @@ def _report(args, groups, describe, batch, t_build, env_res, phys, extra) -> int
             f"| {r['group']}{' *' if r['timed_during_compile'] else ''} | {r['batch']} | "
             f"{r['compile_s']:.1f} | {r['env_steps_per_s']:,.0f} | {r['physics_steps_per_s']:,.0f} "
             f"| {r['ratio']:.3f} |" for r in extra["per_group"]]
+        again = [r for r in extra["per_group"] if "after_compile" in r]
+        if again:  # --retime-groups
+            groups_md += ["", "Each group alone again, after every compile had ended:", "",
+                          "| group | worlds | env steps/s | physics steps/s | ratio |",
+                          "|---|---|---|---|---|"] + [
+                f"| {r['group']} | {r['batch']} | {r['after_compile']['env_steps_per_s']:,.0f} | "
+                f"{r['after_compile']['physics_steps_per_s']:,.0f} | "
+                f"{r['after_compile']['ratio']:.3f} |" for r in again]
         print("\n".join(groups_md[2:]))
     out = pathlib.Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
