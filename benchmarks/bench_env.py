@@ -159,8 +159,7 @@ def run_in_workers(args, groups: str) -> dict:
         dt_env, dt_phys, _ = time_rollouts(programs, [names[i]], (k0, k1, k2))
         b = specs[i].batch
         row = {"group": names[i], "batch": b, "env_s": dt_env, "physics_s": dt_phys,
-               "env_steps_per_s": b * args.steps / dt_env,
-               "physics_steps_per_s": b * args.steps / dt_phys, "ratio": dt_phys / dt_env,
+               **_rates(b * args.steps, dt_env, dt_phys),
                "timed_during_compile": len(per_group) + 1 < len(names),
                "compile_s": max(seconds.values())}
         per_group.append(row)
@@ -179,12 +178,10 @@ def run_in_workers(args, groups: str) -> dict:
         by_name = {r["group"]: r for r in per_group}
         for n, spec in zip(names, specs):
             e, ph, _ = time_rollouts(progs, [n], (k0, k1, k2))
-            by_name[n]["after_compile"] = {
-                "env_steps_per_s": spec.batch * args.steps / e,
-                "physics_steps_per_s": spec.batch * args.steps / ph, "ratio": ph / e}
+            r = by_name[n]["after_compile"] = _rates(spec.batch * args.steps, e, ph)
             print(f"{n} ({spec.batch} worlds) after every compile: env "
-                  f"{spec.batch * args.steps / e:,.0f} steps/s, physics "
-                  f"{spec.batch * args.steps / ph:,.0f}, ratio {ph / e:.3f}", flush=True)
+                  f"{r['env_steps_per_s']:,.0f} steps/s, physics "
+                  f"{r['physics_steps_per_s']:,.0f}, ratio {r['ratio']:.3f}", flush=True)
     comp = info["compile_s"]
     b = sum(s.batch for s in specs)
     mean_r = sum(float(r.mean()) * s.batch for (_, r), s in zip(outs, specs)) / b
@@ -199,6 +196,12 @@ def run_in_workers(args, groups: str) -> dict:
                         "physics_steps_per_s": b * args.steps / dt_phys, "rollout_s": dt_phys},
             "jobs": [{"group": n, **j} for n, j in zip(names, info["jobs"])],
             "per_group": per_group}
+
+
+def _rates(env_steps: int, dt_env: float, dt_phys: float) -> dict:
+    """Env and physics steps/s of `env_steps` steps timed at dt_env / dt_phys s, and env / physics."""
+    return {"env_steps_per_s": env_steps / dt_env, "physics_steps_per_s": env_steps / dt_phys,
+            "ratio": dt_phys / dt_env}
 
 
 def time_rollouts(progs: dict, names: list[str], keys) -> tuple[float, float, list]:

@@ -192,9 +192,10 @@ class RolloutFn:
                 + (f", traced in {self._remote.workers or len(self._parts)} worker processes"
                    if self._remote is not None else ""))
         self._compiled[sig] = self._compile_remote(params, key, log) or self._compile(params, key)
+        seconds = time.perf_counter() - t0
         if log:
-            log(f"compiled the evaluation in {time.perf_counter() - t0:.1f} s")
-        return time.perf_counter() - t0
+            log(f"compiled the evaluation in {seconds:.1f} s")
+        return seconds
 
     def _compile(self, params, key) -> list[Any]:
         from manimorph_jax import xla_env

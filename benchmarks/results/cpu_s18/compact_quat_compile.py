@@ -5,16 +5,14 @@ round differently by 1 ulp): StableHLO ops, trace+lower and XLA compile time on 
     .venv/bin/python benchmarks/results/cpu_s18/compact_quat_compile.py {stock|compact} osc:Sawyer_lift ...
 """
 import pathlib
-import re
 import sys
-import time
 
 from manimorph_jax import xla_env
 
 xla_env.configure()
-sys.path.insert(0, "benchmarks")
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "cpu_s17"))
-import bench_env  # noqa: E402
+here = pathlib.Path(__file__).resolve().parent
+sys.path[:0] = [str(here), str(here.parent / "cpu_s17")]
+from group_compile import measure  # noqa: E402
 from mujoco.mjx._src import math as mjx_math  # noqa: E402
 
 variant = sys.argv[1]
@@ -24,13 +22,4 @@ if variant == "compact":
     mjx_math.quat_mul, mjx_math.quat_to_mat = compact_quat.quat_mul, compact_quat.quat_to_mat
 elif variant != "stock":
     sys.exit("variant: stock or compact")
-for group in sys.argv[2:]:
-    t = time.time()
-    fn, args = bench_env.group_programs(group, 4, 1, 25, 8, 8, 0)[("env", group)]
-    low = fn.lower(*args)
-    ops = len(re.findall(r"= \"?stablehlo\.", low.as_text()))
-    t1 = time.time()
-    low.compile()
-    t2 = time.time()
-    print(f"{variant:8s} {group:18s} StableHLO ops {ops:6d}  trace+lower {t1 - t:5.1f} s  compile {t2 - t1:5.1f} s",
-          flush=True)
+measure(variant, sys.argv[2:])

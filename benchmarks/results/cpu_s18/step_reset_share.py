@@ -7,15 +7,14 @@ fresh: the env as it is. noreset: the same program with `self.reset(k)` inside s
 step's input state (a stand-in with no reset work: not a valid env, only the size of what the
 reset adds). Prints StableHLO ops, trace+lower and XLA compile time (CPU) per group.
 """
-import re
+import pathlib
 import sys
-import time
 
 from manimorph_jax import xla_env
 
 xla_env.configure()
-sys.path.insert(0, "benchmarks")
-import bench_env  # noqa: E402
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+from group_compile import measure  # noqa: E402
 
 from manimorph_jax import env as env_lib  # noqa: E402
 
@@ -33,14 +32,4 @@ if variant == "noreset":
     env_lib.Env.step = step
 elif variant != "fresh":
     sys.exit("variant: fresh or noreset")
-for group in sys.argv[2:]:
-    t = time.time()
-    progs = bench_env.group_programs(group, 4, 1, 25, 8, 8, 0)
-    fn, args = progs[("env", group)]
-    low = fn.lower(*args)
-    ops = len(re.findall(r"= \"?stablehlo\.", low.as_text()))
-    t1 = time.time()
-    low.compile()
-    t2 = time.time()
-    print(f"{variant:8s} {group:18s} StableHLO ops {ops:6d}  trace+lower {t1 - t:5.1f} s  compile {t2 - t1:5.1f} s",
-          flush=True)
+measure(variant, sys.argv[2:])
