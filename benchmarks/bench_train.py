@@ -77,6 +77,7 @@ def bench(cfg: config.ExperimentConfig, iterations: int, fused: bool = False) ->
         "unroll_length": cfg.ppo.unroll_length,
         "programs": "fused" if fused else "split",
         "trace_workers": workers,
+        "microbatches": trainer.fns.microbatches,
         "compile_s": round(t_compile, 2),
         "init_s": round(t_init, 2),
         "first_iteration_s": round(t_first, 2),
@@ -142,7 +143,7 @@ def main(argv=None) -> int:
         "net": type(base.net).__name__,
     }
     Path(f"{args.out}.json").write_text(json.dumps({"meta": meta, "rows": rows}, indent=2) + "\n")
-    cols = ["num_envs", "programs", "trace_workers", "compile_s", "init_s", "train_steps_per_s",
+    cols = ["num_envs", "programs", "trace_workers", "microbatches", "compile_s", "init_s", "train_steps_per_s",
             "env_steps_per_s", "ratio_to_env", "iteration_s", "phase_rollout_s", "phase_update_s",
             "first_iteration_s"]
     md = [f"# bench_train: {args.exp} on {meta['device']} (jax {meta['jax']})", "",

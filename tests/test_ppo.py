@@ -358,6 +358,36 @@ def test_split_programs_match_one_program():
     _assert_same_training(a, ma, b, mb)
 
 
+def test_microbatch_count():
+    # multi_osc at 8196 worlds: 12 groups x 2732 samples a minibatch; 2 halves are 8 too many.
+    assert ppo.microbatch_count(2732, 12, 16384) == 4
+    assert ppo.microbatch_count(1024, 12, 16384) == 1  # the 3072-world default: one pass
+    assert ppo.microbatch_count(2732, 12, 0) == 1  # 0: never split
+    assert ppo.microbatch_count(12, 0, 5) == 3  # [M] minibatches (groups=0): 12 -> 3 x 4
+    assert ppo.microbatch_count(12, 0, 6) == 2 and ppo.microbatch_count(12, 0, 6, multiple=4) == 3  # devices
+    with pytest.raises(ValueError, match="ppo.max_microbatch=3"):
+        ppo.microbatch_count(7, 1, 3, multiple=2)  # 7 samples never split into even slices
+
+
+@pytest.mark.parametrize("share", [True, False])
+def test_microbatched_update_trains_like_one_pass(share):
+    """A minibatch's gradient from equal microbatches (ppo.max_microbatch) is the one-pass
+    gradient: the same training, with the advantages standardised over the whole minibatch."""
+    env, cfg = tiny_parts()
+    cfg = dataclasses.replace(cfg, share_morphology=share)
+    whole = ppo.make_train_fns(env, TinyNets(), dataclasses.replace(cfg, max_microbatch=0),
+                               mesh=ppo.make_mesh(1), split=False)
+    micro = ppo.make_train_fns(env, TinyNets(), dataclasses.replace(cfg, max_microbatch=4),
+                               mesh=ppo.make_mesh(1), split=False)
+    assert whole.microbatches == 1 and micro.microbatches == 4  # 16-sample minibatches -> 4 x 4
+    a = whole.init(jax.random.PRNGKey(2))
+    b = micro.init(jax.random.PRNGKey(2))
+    for _ in range(2):
+        a, ma = whole.iteration(a)
+        b, mb = micro.iteration(b)
+    _assert_same_training(a, ma, b, mb)
+
+
 def test_bad_setup_is_one_line_error(tiny_setup):
     env, cfg, _ = tiny_setup
     import dataclasses

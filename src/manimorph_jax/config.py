@@ -125,6 +125,11 @@ class PPOConfig:
       unroll_length: rollout steps per iteration (T).
       num_minibatches: minibatches per epoch; T * num_envs must divide evenly.
       num_epochs: passes over each rollout.
+      max_microbatch: most samples one forward/backward pass of the update holds: a larger
+        minibatch is split into the fewest equal microbatches within it and their gradients
+        averaged (the same Adam step, less memory: the Transformer's activations are about
+        2 MB a sample, so multi_osc's 32,784-sample minibatches at 8196 worlds need 63 GB in
+        one pass); 0: never split.
       learning_rate: Adam step size (peak of the schedule).
       lr_schedule: "constant", "linear" (to 0 at the end) or "cosine".
       max_grad_norm: global gradient-norm clip.
@@ -151,6 +156,7 @@ class PPOConfig:
     unroll_length: int = 32
     num_minibatches: int = 8
     num_epochs: int = 4
+    max_microbatch: int = 16384
     learning_rate: float = 3e-4
     lr_schedule: str = "linear"
     max_grad_norm: float = 0.5
@@ -179,6 +185,8 @@ class PPOConfig:
                 f"ppo.num_envs * ppo.unroll_length = {self.num_envs * self.unroll_length} is not "
                 f"divisible by ppo.num_minibatches = {self.num_minibatches}"
             )
+        if self.max_microbatch < 0:
+            raise ConfigError(f"ppo.max_microbatch must be >= 0 (0: never split), got {self.max_microbatch}")
 
     @property
     def steps_per_iteration(self) -> int:

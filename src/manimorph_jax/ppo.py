@@ -21,6 +21,7 @@ one device this is a no-op.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import time
 from collections.abc import Callable
@@ -531,6 +532,67 @@ def minibatches(data: Any, key: jax.Array, num_minibatches: int, groups: int = 0
     return jax.tree.map(pick, data)
 
 
+def microbatch_count(samples: int, groups: int, cap: int, multiple: int = 1) -> int:
+    """Microbatches a minibatch is split into: the fewest k with k | samples, at most `cap`
+    samples per microbatch in all groups together ((groups or 1) * samples / k) and
+    samples / k a multiple of `multiple` (the devices); cap 0 (or a minibatch within it): 1.
+
+    samples: the minibatch's samples per group ([G, m] minibatches: m; [M]: groups=0, M).
+    """
+    per = max(groups, 1)
+    if cap <= 0 or per * samples <= cap:
+        return 1
+    for k in range(2, samples + 1):
+        if samples % k == 0 and per * samples // k <= cap and (samples // k) % multiple == 0:
+            return k
+    raise ValueError(
+        f"a minibatch of {per} x {samples} samples does not split into equal microbatches of at "
+        f"most ppo.max_microbatch={cap} samples over {multiple} device(s); raise ppo.max_microbatch"
+    )
+
+
+def microbatch_grads(
+    params: Any,
+    nets: Networks,
+    normalizer: running_statistics.RunningStatisticsState,
+    minibatch: Batch,
+    cfg: PPOConfig,
+    groups: int,
+    microbatches: int,
+    constrain: Callable[[Any], Any] = lambda x: x,
+) -> tuple[Any, dict[str, jax.Array]]:
+    """ppo_loss's gradient and metrics on a minibatch, computed over `microbatches` equal
+    strided slices of its samples axis one after another and averaged.
+
+    Every term of the loss is a mean over the minibatch's samples, so the mean of the slices'
+    gradients is the minibatch's gradient; the advantages are standardised over the whole
+    minibatch first. Slice j holds samples j, j + k, j + 2k, ... (already shuffled), so a
+    samples axis sharded over devices stays evenly sharded.
+    """
+    k = microbatches
+    axis = 1 if groups else 0
+    if cfg.normalize_advantages:
+        adv = minibatch.advantage
+        minibatch = minibatch.replace(advantage=(adv - adv.mean()) / (adv.std() + 1e-8))
+    slice_cfg = dataclasses.replace(cfg, normalize_advantages=False)
+
+    def strided(x):
+        n = x.shape[axis]
+        x = x.reshape(x.shape[:axis] + (n // k, k) + x.shape[axis + 1:])
+        return jnp.moveaxis(x, axis + 1, 0)
+
+    def one(acc, micro):
+        (_, metrics), grads = jax.value_and_grad(ppo_loss, has_aux=True)(
+            params, nets, normalizer, constrain(micro), slice_cfg, bool(groups)
+        )
+        return jax.tree.map(jnp.add, acc, grads), metrics
+
+    grads, metrics = jax.lax.scan(
+        one, jax.tree.map(jnp.zeros_like, params), jax.tree.map(strided, minibatch)
+    )
+    return jax.tree.map(lambda g: g / k, grads), jax.tree.map(jnp.mean, metrics)
+
+
 def sgd_epoch(
     carry: tuple[Any, Any],
     key: jax.Array,
@@ -542,6 +604,7 @@ def sgd_epoch(
     cfg: PPOConfig,
     constrain: Callable[[Any], Any] = lambda x: x,
     groups: int = 0,
+    microbatches: int = 1,
 ) -> tuple[tuple[Any, Any], dict[str, jax.Array]]:
     """One epoch: shuffle `data` [M] and take `cfg.num_minibatches` Adam steps.
 
@@ -553,6 +616,8 @@ def sgd_epoch(
       constrain: sharding constraint applied to each minibatch (identity on one device).
       groups: 0, or G groups of one shared morphology each (morphology_groups): the
         minibatches are then [G, m] (`minibatches`) and the networks run with shared=True.
+      microbatches: k > 1 computes each minibatch's gradient as the mean of k equal
+        microbatches' (`microbatch_grads`), one after another: the same step, 1/k the memory.
 
     Returns:
       ((params, opt_state), metrics averaged over the minibatches).
@@ -562,9 +627,14 @@ def sgd_epoch(
     def sgd_step(carry, minibatch):
         params, opt_state = carry
         minibatch = constrain(minibatch)
-        (_, metrics), grads = jax.value_and_grad(ppo_loss, has_aux=True)(
-            params, nets, normalizer, minibatch, cfg, bool(groups)
-        )
+        if microbatches == 1:
+            (_, metrics), grads = jax.value_and_grad(ppo_loss, has_aux=True)(
+                params, nets, normalizer, minibatch, cfg, bool(groups)
+            )
+        else:
+            grads, metrics = microbatch_grads(
+                params, nets, normalizer, minibatch, cfg, groups, microbatches, constrain
+            )
         metrics["loss/grad_norm"] = jnp.sqrt(sum(jnp.sum(jnp.square(g)) for g in jax.tree.leaves(grads)))
         updates, opt_state = optimizer.update(grads, opt_state, params)
         return (optax.apply_updates(params, updates), opt_state), metrics
@@ -603,6 +673,7 @@ class TrainFns(NamedTuple):
       timed_iteration: TrainState -> (TrainState, metrics, seconds); `iteration` waiting for
         each phase to finish: seconds holds "rollout_s" (all parts' rollouts) and "update_s"
         (join, GAE, epochs) where the programs are split, else "iteration_s" (benchmarks).
+      microbatches: microbatches per minibatch gradient (`microbatch_count`; 1: one pass).
     """
 
     init: Callable[[jax.Array], TrainState]
@@ -612,6 +683,7 @@ class TrainFns(NamedTuple):
     abstract_state: Callable[[], TrainState]
     compile: Callable[..., float]
     timed_iteration: Callable[[TrainState], tuple[TrainState, dict[str, jax.Array], dict[str, float]]]
+    microbatches: int = 1
 
 
 def make_mesh(num_devices: int = 0) -> Mesh:
@@ -671,6 +743,10 @@ def make_train_fns(
     per_group = cfg.steps_per_iteration // max(groups, 1)
     even = per_group % cfg.num_minibatches == 0 and (per_group // cfg.num_minibatches) % n_dev == 0
     update_groups = groups if even else 0
+    mb_samples = cfg.steps_per_iteration // cfg.num_minibatches
+    microbatches = microbatch_count(
+        mb_samples // max(update_groups, 1), update_groups, cfg.max_microbatch, n_dev
+    )
 
     def constrain_batch(tree):
         if n_dev == 1:
@@ -716,7 +792,7 @@ def make_train_fns(
         )
         epoch = lambda carry, k: sgd_epoch(
             carry, k, data, nets=nets, normalizer=normalizer, optimizer=optimizer, cfg=cfg,
-            constrain=constrain_batch, groups=update_groups,
+            constrain=constrain_batch, groups=update_groups, microbatches=microbatches,
         )
         (params, opt_state), sgd_metrics = jax.lax.scan(
             epoch, (ts.params, ts.opt_state), jax.random.split(k_sgd, cfg.num_epochs)
@@ -964,6 +1040,7 @@ def make_train_fns(
         abstract_state=abstract_state,
         compile=compile_programs,
         timed_iteration=timed_iteration,
+        microbatches=microbatches,
     )
 
 
@@ -1059,6 +1136,8 @@ __all__ = [
     "make_mesh",
     "make_optimizer",
     "make_train_fns",
+    "microbatch_count",
+    "microbatch_grads",
     "minibatches",
     "morphology_groups",
     "normalize_obs",
