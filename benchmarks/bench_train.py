@@ -6,7 +6,8 @@
 For each world count it builds the experiment, compiles the iteration's programs (at once,
 timed; the groups traced in worker processes where run.trace_workers allows, see TRAINING.md),
 times the first iteration and then `--iterations` more, then as many again with each phase
-waited for (the groups' rollouts, then the update: where the iteration's time goes), and, on the
+waited for (the groups' rollouts, then the update: where the iteration's time goes), the
+rollouts' policy work alone (`policy_only_s`: the same policy calls without env steps), and, on the
 same env and device, a jitted scan of `unroll_length` env steps with zero actions (physics,
 observations, rewards: the bound the training loop cannot beat; skipped with trace workers, as it
 would trace the whole multi-env here: bench_env.py measures it). It prints a table and writes
@@ -39,6 +40,39 @@ def _env_only(env, unroll_length: int):
         return jax.lax.scan(step, state, None, length=unroll_length)[0]
 
     return jax.jit(run)
+
+
+def _policy_only(trainer, cfg: config.ExperimentConfig, state, iterations: int) -> float:
+    """Seconds per iteration of the rollouts' policy work alone: a jitted scan of
+    `unroll_length` policy calls (normalisation, networks, sampling, log-prob) on the first
+    group's worlds, each step's observation nudged by the last step's actions (so nothing is
+    loop-invariant), times the number of groups (they are of one size, their node slots padded
+    to the same N_MAX). Against the rollout phase it says how much of it is the policy."""
+    from manimorph_jax import ppo
+
+    env, nets, p = trainer.env, trainer.nets, cfg.ppo
+    parts = list(env.parts()) if hasattr(env, "parts") else [(None, None, p.num_envs)]
+    obs = (env.part_state(state.env_state, 0) if hasattr(env, "parts") else state.env_state).obs
+    groups = 1 if ppo.morphology_groups(env, p) else 0
+
+    @jax.jit
+    def run(params, normalizer, obs, key):
+        act = ppo._policy(nets, p, params, normalizer, rows=(0, p.num_envs), groups=groups)
+
+        def step(o, k):
+            action, log_prob = act(o, k)
+            nudge = 1e-3 * jnp.tanh(jnp.mean(action) + jnp.mean(log_prob))
+            return o.replace(tokens=o.tokens + nudge), None
+
+        return jax.lax.scan(step, obs, jax.random.split(key, p.unroll_length))[0].tokens
+
+    key = jax.random.PRNGKey(3)
+    jax.block_until_ready(run(state.params, state.normalizer, obs, key))
+    t0 = time.perf_counter()
+    for _ in range(iterations):
+        out = run(state.params, state.normalizer, obs, key)
+    jax.block_until_ready(out)
+    return (time.perf_counter() - t0) / iterations * len(parts)
 
 
 def bench(cfg: config.ExperimentConfig, iterations: int, fused: bool = False) -> dict:
@@ -85,6 +119,7 @@ def bench(cfg: config.ExperimentConfig, iterations: int, fused: bool = False) ->
         "train_steps_per_s": round(steps / t_iter, 1),
         "traces": trainer.fns.trace_count(),
         **{f"phase_{k}": round(v, 4) for k, v in phases.items()},
+        "policy_only_s": round(_policy_only(trainer, cfg, state, iterations), 4),
     }
     if workers:  # the env-only baseline would trace the whole multi-env here: bench_env has it
         return row
@@ -128,8 +163,8 @@ def main(argv=None) -> int:
         r = rows[-1]
         env_part = (f"{r['env_steps_per_s']:,.0f} env-only steps/s, ratio {r['ratio_to_env']:.2f}, "
                     if "env_steps_per_s" in r else "")
-        phase_part = (f"rollouts {r['phase_rollout_s']:.3f} s + update {r['phase_update_s']:.3f} s "
-                      "per iteration, " if "phase_rollout_s" in r else "")
+        phase_part = (f"rollouts {r['phase_rollout_s']:.3f} s (policy alone {r['policy_only_s']:.3f} s) + "
+                      f"update {r['phase_update_s']:.3f} s per iteration, " if "phase_rollout_s" in r else "")
         print(f"{args.exp} B={n}: {r['train_steps_per_s']:,.0f} train steps/s, {env_part}"
               f"{phase_part}compile {r['compile_s']:.1f} s ({r['trace_workers']} trace workers), "
               f"first iteration {r['first_iteration_s']:.1f} s", flush=True)
@@ -144,8 +179,8 @@ def main(argv=None) -> int:
     }
     Path(f"{args.out}.json").write_text(json.dumps({"meta": meta, "rows": rows}, indent=2) + "\n")
     cols = ["num_envs", "programs", "trace_workers", "microbatches", "compile_s", "init_s", "train_steps_per_s",
-            "env_steps_per_s", "ratio_to_env", "iteration_s", "phase_rollout_s", "phase_update_s",
-            "first_iteration_s"]
+            "env_steps_per_s", "ratio_to_env", "iteration_s", "phase_rollout_s", "policy_only_s",
+            "phase_update_s", "first_iteration_s"]
     md = [f"# bench_train: {args.exp} on {meta['device']} (jax {meta['jax']})", "",
           f"`{meta['command']}`", "", "| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
     md += ["| " + " | ".join(str(r.get(c, "-")) for c in cols) + " |" for r in rows]

@@ -7,8 +7,10 @@
 #   physics  bench_physics.py, all 12 task scenes at 1024/4096/16384 worlds, solver caps 8 / 8, no
 #            contact cap (the envs' 32: PHYS_ARGS="--max-contact-points 32")        (T_PHYS=900)
 #   env      bench_env.py, 12 groups (multi_osc), 8196 worlds (12 x 683, the trainer's split)  (T_ENV=420; session 18, H100: 350 s cold)
-#   train    bench_train.py, multi_osc at 8196 worlds (12 x 683), 2 timed iterations; then, where
-#            the env stage ran in OUTDIR, physics_ratio.py against its physics rollout  (T_TRAIN=540)
+#   train    bench_train.py, multi_osc at 8196 worlds (12 x 683), 1 timed iteration (55 s each on an
+#            H100), then one phase by phase, then the policy alone; then, where the env stage ran
+#            in OUTDIR (or ENV_REF gave it), physics_ratio.py against its physics rollout
+#            (T_TRAIN=540; session 19, H100: 433 s cold without the policy-alone timing)
 #   trainphys bench_physics.py on the 12 scenes at 683 worlds (a group's share), the envs' contact
 #            cap, then physics_ratio.py: train's throughput / pure physics       (T_TRAINPHYS=540)
 #   eval     bench_eval.py, multi_osc, 1000 episodes per scene of 100 steps              (T_EVAL=540; 250 s cold was too short)
@@ -73,7 +75,7 @@ for s in $STAGES; do
                  Kinova3_Lift Kinova3_Door Kinova3_Wipe Sawyer_Lift Sawyer_Door Sawyer_Wipe} ;;
     env)     run env "${T_ENV:-420}" $PY benchmarks/bench_env.py --batch 8196 --steps 20 ${ENV_ARGS:-} --out "$OUT_DIR/bench_env" ;;
     train)   run "train${TRAIN_TAG:-}" "${T_TRAIN:-540}" $PY benchmarks/bench_train.py --exp multi_osc --num-envs 8196 \
-                 --iterations 2 ${TRAIN_ARGS:-} --out "$OUT_DIR/bench_train${TRAIN_TAG:-}"
+                 --iterations 1 ${TRAIN_ARGS:-} --out "$OUT_DIR/bench_train${TRAIN_TAG:-}"
              [ -f "$OUT_DIR/bench_env.json" ] && [ -f "$OUT_DIR/bench_train${TRAIN_TAG:-}.json" ] && $PY benchmarks/physics_ratio.py \
                  --train "$OUT_DIR/bench_train${TRAIN_TAG:-}.json" --physics "$OUT_DIR/bench_env.json" \
                  --out "$OUT_DIR/train_ratio_env${TRAIN_TAG:-}.json" | tee -a "$OUT_DIR/suite.log" ;;

@@ -44,7 +44,7 @@ params = jax.eval_shape(lambda: nets.init(jax.random.PRNGKey(0), one_obs()))
 normalizer = ppo.init_normalizer(graph.F_OBS)
 print(f"multi_osc networks: {sum(x.size for x in jax.tree.leaves(params)) / 1e6:.2f} M parameters; "
       f"{jax.devices()[0].platform}, jax {jax.__version__}")
-print("| worlds | samples/minibatch | microbatches | temp GB | GB/sample | compile s |")
+print("| worlds | samples/minibatch | microbatches | temp GB | per sample | compile s |")
 print("|---|---|---|---|---|---|")
 for worlds in (3072, 8196):
     m = worlds * cfg.ppo.unroll_length // cfg.ppo.num_minibatches // G
