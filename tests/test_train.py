@@ -124,6 +124,7 @@ def test_overrides_map_onto_dataclasses():
         (["--env.groups", "Sawyer:lift:hover"], "valid choices: osc, jnt"),
         (["--ppo.num-envs", "3073"], "multiple of the 12 env groups"),
         (["--ppo.lr-schedule", "step"], "valid choices: constant, linear, cosine"),
+        (["--ppo.max-microbatch", "-1"], "ppo.max_microbatch must be >= 0"),
         (["--ppo", "1"], "needs a sub-field"),
         (["stray"], "unexpected argument"),
     ],
@@ -133,6 +134,16 @@ def test_bad_override_is_one_line_error(args, needle):
         config.apply_overrides(config.get_experiment("multi_osc"), args)
     assert _one_line(e.value), str(e.value)
     assert needle in str(e.value), str(e.value)
+
+
+def test_unsplittable_minibatch_is_one_line_error():
+    # 12 groups' samples cannot share microbatches of at most 5: the cap must hold a sample of each.
+    cfg = config.apply_overrides(config.get_experiment("multi_osc"), [
+        "--env.kind", "reacher", "--ppo.num-envs", "24", "--ppo.max-microbatch", "5",
+        "--run.eval-episodes", "0"])
+    with pytest.raises(ConfigError) as e:
+        train.build(cfg)
+    assert _one_line(e.value) and "ppo.max_microbatch=5" in str(e.value), str(e.value)
 
 
 def test_config_json_round_trip(tmp_path):

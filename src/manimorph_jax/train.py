@@ -208,9 +208,10 @@ def _build(key) -> Trainer:
         )
     env = make_env(cfg, cfg.envs_per_group)
     nets = make_networks(cfg, env)
-    fns = ppo.make_train_fns(
-        env, nets, ppo_cfg, mesh=mesh, donate=True
-    )
+    try:
+        fns = ppo.make_train_fns(env, nets, ppo_cfg, mesh=mesh, donate=True)
+    except ValueError as e:  # e.g. a minibatch that splits into no microbatches of the cap
+        raise ConfigError(str(e)) from None
     evaluate = None
     if eval_episodes > 0:
         n_groups = len(env_cfg.groups)
