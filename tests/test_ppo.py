@@ -400,13 +400,20 @@ def test_bad_setup_is_one_line_error(tiny_setup):
 
 MULTI_DEVICE_SCRIPT = textwrap.dedent(
     """
-    import json, sys
+    import dataclasses, json, sys
     import jax, numpy as np
     jax.config.update("jax_platforms", "cpu")
     sys.path.insert(0, sys.argv[1])
     from test_ppo import TinyNets, tiny_parts
     from manimorph_jax import ppo
     env, cfg = tiny_parts()
+    # The update's minibatch gradients also in microbatches ([2 groups, 2] samples a device each).
+    micro = ppo.make_train_fns(env, TinyNets(), dataclasses.replace(cfg, max_microbatch=4),
+                               mesh=ppo.make_mesh(2))
+    mstate = micro.init(jax.random.PRNGKey(0))
+    for _ in range(2):
+        mstate, _ = micro.iteration(mstate)
+    np.savez(sys.argv[3], *[np.asarray(x) for x in jax.tree.leaves(mstate.params)])
     fns = ppo.make_train_fns(env, TinyNets(), cfg, mesh=ppo.make_mesh(2))
     state = fns.init(jax.random.PRNGKey(0))
     for _ in range(2):
@@ -414,6 +421,7 @@ MULTI_DEVICE_SCRIPT = textwrap.dedent(
     leaves = [np.asarray(x) for x in jax.tree.leaves(state.params)]
     np.savez(sys.argv[2], *leaves)
     print(json.dumps({
+        "microbatches": micro.microbatches,
         "devices": len(jax.devices()),
         "env_devices": len(state.env_state.obs.tokens.sharding.device_set),
         "env_shard_rows": state.env_state.obs.tokens.addressable_shards[0].data.shape[0],
@@ -425,7 +433,8 @@ MULTI_DEVICE_SCRIPT = textwrap.dedent(
 
 
 def test_two_devices_match_one_device(tiny_setup, tmp_path):
-    """The batch is sharded over 2 (forced host) devices; training matches the 1-device run."""
+    """The batch is sharded over 2 (forced host) devices; training matches the 1-device run,
+    also with the update's gradients in microbatches (ppo.max_microbatch)."""
     _, _, fns = tiny_setup
     state = fns.init(jax.random.PRNGKey(0))
     for _ in range(2):
@@ -436,7 +445,8 @@ def test_two_devices_match_one_device(tiny_setup, tmp_path):
     env["JAX_PLATFORMS"] = "cpu"
     out_file = tmp_path / "params.npz"
     proc = subprocess.run(
-        [sys.executable, "-c", MULTI_DEVICE_SCRIPT, str(ROOT / "tests"), str(out_file)],
+        [sys.executable, "-c", MULTI_DEVICE_SCRIPT, str(ROOT / "tests"), str(out_file),
+         str(tmp_path / "micro.npz")],
         capture_output=True, text=True, env=env, timeout=300,
     )
     assert proc.returncode == 0, proc.stderr[-3000:]
@@ -444,11 +454,13 @@ def test_two_devices_match_one_device(tiny_setup, tmp_path):
     assert out["devices"] == 2 and out["traces"] == 1
     assert out["env_devices"] == 2 and out["env_shard_rows"] == 4  # 8 worlds split 4 + 4
     assert out["param_devices"] == 2  # replicated
-    two = np.load(out_file)
-    two = [two[f"arr_{i}"] for i in range(len(one))]
-    # Same math on a different partitioning: equal up to float reassociation.
-    diff = max(float(np.abs(a - b).max()) for a, b in zip(one, two))
-    assert diff < 1e-4, diff
+    assert out["microbatches"] == 4
+    for name in (out_file, tmp_path / "micro.npz"):
+        two = np.load(name)
+        two = [two[f"arr_{i}"] for i in range(len(one))]
+        # Same math on a different partitioning: equal up to float reassociation.
+        diff = max(float(np.abs(a - b).max()) for a, b in zip(one, two))
+        assert diff < 1e-4, (name, diff)
 
 
 def test_worker_traced_parts_match_in_process():
