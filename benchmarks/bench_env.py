@@ -17,6 +17,9 @@ slowest groups compile keeps their ratio. Those figures share the host with the 
 the H100 of session 18 the first Wipe groups timed at 0.31-0.66 of physics while the whole
 multi-env ran at 0.969); `--retime-groups` times each group alone again once every compile
 has ended.
+`--physics-only` compiles and times the physics rollout alone (from the resets, two warm-up
+rollouts first): the pure-physics bound of the same groups and batch in about half the env
+stage's compile, for a training ratio (physics_ratio.py) measured on the same machine.
 Prints a table and writes <out>.json and <out>.md. robosuite's own env.step() speed is read from
 benchmarks/results/robosuite_cpu.json when that file exists.
 """
@@ -36,6 +39,7 @@ import jax.numpy as jnp
 
 from manimorph_jax import controllers as ctl
 from manimorph_jax import env as env_lib
+from manimorph_jax import logging_utils
 from manimorph_jax import multi_env as menv
 from manimorph_jax.layout import A_SLOT, N_MAX
 from manimorph_jax.mjx_solver import LS_LOOPS
@@ -47,7 +51,8 @@ def _block(x):
     return jax.tree_util.tree_map(lambda a: a.block_until_ready() if hasattr(a, "block_until_ready") else a, x)
 
 
-def env_programs(me: menv.MultiEnv, steps: int, substeps: int, key) -> tuple[dict, dict]:
+def env_programs(me: menv.MultiEnv, steps: int, substeps: int, key,
+                 physics_only: bool = False) -> tuple[dict, dict]:
     """Lowered programs (abstract shapes only) and their inputs:
       reset(key) -> state;
       env(state, key): a scan of `steps` multi-env steps, random actions drawn inside jit;
@@ -87,8 +92,9 @@ def env_programs(me: menv.MultiEnv, steps: int, substeps: int, key) -> tuple[dic
     reset = jax.jit(me.reset)
     state = jax.eval_shape(reset, k0)
     datas = tuple(g.data for g in state.groups)
-    lowered = {"reset": reset.lower(k0), "env": jax.jit(env_rollout).lower(state, k1),
-               "physics": jax.jit(physics_rollout).lower(datas, k2)}
+    lowered = {"reset": reset.lower(k0), "physics": jax.jit(physics_rollout).lower(datas, k2)}
+    if not physics_only:
+        lowered["env"] = jax.jit(env_rollout).lower(state, k1)
     return lowered, {"k0": k0, "k1": k1, "k2": k2}
 
 
@@ -96,11 +102,12 @@ def group_programs(group: str, batch: int, steps: int, substeps: int, iterations
                    seed: int, stage_barriers: bool = False,
                    max_contact_points: int | None = env_lib.CONTACT_CAP,
                    tolerance: float | None = env_lib.SOLVER_TOLERANCE,
-                   ls_loop: str = "scan") -> dict:
+                   ls_loop: str = "scan", physics_only: bool = False) -> dict:
     """compile_procs builder: one group's programs ((name, group) keys, abstract arguments):
       reset(key) -> raw group state;
       env(raw, key) -> (raw, mean rewards): `steps` env steps, random actions drawn inside;
-      physics(data, key) -> data: the scene alone, `substeps` x mjx.step per control step."""
+      physics(data, key) -> data: the scene alone, `substeps` x mjx.step per control step;
+    physics_only: no env program."""
     cfg = env_lib.EnvConfig(control=group.split(":")[0], n_substeps=substeps,
                             solver_iterations=iterations, ls_iterations=ls_iterations,
                             solver_tolerance=tolerance, ls_loop=ls_loop,
@@ -131,8 +138,11 @@ def group_programs(group: str, batch: int, steps: int, substeps: int, iterations
     key = jax.random.PRNGKey(seed)
     reset = jax.jit(lambda k: me.reset_group(0, k))
     raw = jax.eval_shape(reset, key)
-    return {("reset", group): (reset, (key,)), ("env", group): (jax.jit(env_rollout), (raw, key)),
-            ("physics", group): (jax.jit(physics_rollout), (raw.data, key))}
+    progs = {("reset", group): (reset, (key,)),
+             ("physics", group): (jax.jit(physics_rollout), (raw.data, key))}
+    if not physics_only:
+        progs["env", group] = (jax.jit(env_rollout), (raw, key))
+    return progs
 
 
 def run_in_workers(args, groups: str) -> dict:
@@ -146,7 +156,7 @@ def run_in_workers(args, groups: str) -> dict:
              "iterations": args.iterations, "ls_iterations": args.ls_iterations,
              "seed": args.seed, "stage_barriers": args.stage_barriers,
              "max_contact_points": args.max_contact_points, "tolerance": args.tolerance,
-             "ls_loop": args.ls_loop}
+             "ls_loop": args.ls_loop, "physics_only": args.physics_only}
             for n, s in zip(names, specs)]
     print(f"tracing {len(jobs)} groups in {args.workers} processes, compiling here", flush=True)
     k0, k1, k2 = jax.random.split(jax.random.PRNGKey(args.seed), 3)
@@ -163,8 +173,7 @@ def run_in_workers(args, groups: str) -> dict:
                "timed_during_compile": len(per_group) + 1 < len(names),
                "compile_s": max(seconds.values())}
         per_group.append(row)
-        print(f"{names[i]} ({b} worlds): env {row['env_steps_per_s']:,.0f} steps/s, "
-              f"physics {row['physics_steps_per_s']:,.0f}, ratio {row['ratio']:.3f}"
+        print(f"{names[i]} ({b} worlds): {_rates_text(row)}"
               + (" (timed while other groups compile)" if row["timed_during_compile"] else ""),
               flush=True)
         _write_groups(args.out, per_group, len(names))
@@ -179,41 +188,59 @@ def run_in_workers(args, groups: str) -> dict:
         for n, spec in zip(names, specs):
             e, ph, _ = time_rollouts(progs, [n], (k0, k1, k2))
             r = by_name[n]["after_compile"] = _rates(spec.batch * args.steps, e, ph)
-            print(f"{n} ({spec.batch} worlds) after every compile: env "
-                  f"{r['env_steps_per_s']:,.0f} steps/s, physics "
-                  f"{r['physics_steps_per_s']:,.0f}, ratio {r['ratio']:.3f}", flush=True)
+            print(f"{n} ({spec.batch} worlds) after every compile: {_rates_text(r)}", flush=True)
     comp = info["compile_s"]
     b = sum(s.batch for s in specs)
-    mean_r = sum(float(r.mean()) * s.batch for (_, r), s in zip(outs, specs)) / b
-    return {"batch": b, "groups_desc": [dict(robot=s.robot, task=s.task, control=s.control,
-                                             batch=s.batch) for s in specs],
-            "env": {"compile_reset_s": max(comp["reset", n] for n in names),
+    env = None
+    if dt_env is not None:
+        mean_r = sum(float(r.mean()) * s.batch for (_, r), s in zip(outs, specs)) / b
+        env = {"compile_reset_s": max(comp["reset", n] for n in names),
                     "compile_env_rollout_s": max(comp["env", n] for n in names),
                     "compile_wall_s": info["wall_s"], "lower_s": max(j["trace_s"] for j in info["jobs"]),
                     "env_steps_per_s": b * args.steps / dt_env, "rollout_s": dt_env,
-                    "mean_reward": mean_r, "programs": "one per group, dispatched back to back"},
+                    "mean_reward": mean_r, "programs": "one per group, dispatched back to back"}
+    return {"batch": b, "groups_desc": [dict(robot=s.robot, task=s.task, control=s.control,
+                                             batch=s.batch) for s in specs],
+            "env": env,
             "physics": {"compile_rollout_s": max(comp["physics", n] for n in names),
+                        "compile_reset_s": max(comp["reset", n] for n in names),
+                        "compile_wall_s": info["wall_s"],
                         "physics_steps_per_s": b * args.steps / dt_phys, "rollout_s": dt_phys},
             "jobs": [{"group": n, **j} for n, j in zip(names, info["jobs"])],
             "per_group": per_group}
 
 
-def _rates(env_steps: int, dt_env: float, dt_phys: float) -> dict:
-    """Env and physics steps/s of `env_steps` steps timed at dt_env / dt_phys s, and env / physics."""
-    return {"env_steps_per_s": env_steps / dt_env, "physics_steps_per_s": env_steps / dt_phys,
-            "ratio": dt_phys / dt_env}
+def _rates(env_steps: int, dt_env: float | None, dt_phys: float) -> dict:
+    """Env and physics steps/s of `env_steps` steps timed at dt_env / dt_phys s, and env /
+    physics (dt_env None, physics only: env and ratio None)."""
+    return {"env_steps_per_s": env_steps / dt_env if dt_env else None,
+            "physics_steps_per_s": env_steps / dt_phys, "ratio": dt_phys / dt_env if dt_env else None}
+
+
+def _rates_text(r: dict) -> str:
+    phys = f"physics {r['physics_steps_per_s']:,.0f} steps/s"
+    if r["env_steps_per_s"] is None:
+        return phys
+    return f"env {r['env_steps_per_s']:,.0f} steps/s, {phys}, ratio {r['ratio']:.3f}"
 
 
 def time_rollouts(progs: dict, names: list[str], keys) -> tuple[float, float, list]:
     """The named groups' env rollouts, then their physics rollouts, each group's program
     dispatched after the other's without waiting, each timed after a warm-up call.
-    Returns (env seconds, physics seconds, the timed env rollouts' outputs)."""
+    Returns (env seconds, physics seconds, the timed env rollouts' outputs); without env
+    programs (physics only) (None, physics seconds from the resets after two warm-ups, None)."""
     k0, k1, k2 = keys
 
     def run_all(kind, states, key):
         return _block([progs[kind, n](s, key) for n, s in zip(names, states)])
 
     states = _block([progs["reset", n](k0) for n in names])
+    if ("env", names[0]) not in progs:
+        datas = run_all("physics", [s.data for s in states], k1)  # warm-ups
+        datas = run_all("physics", datas, k2)
+        t = time.perf_counter()
+        run_all("physics", datas, k1)
+        return None, time.perf_counter() - t, None
     states = [s for s, _ in run_all("env", states, k1)]  # warm-up
     t = time.perf_counter()
     outs = run_all("env", states, k2)
@@ -227,12 +254,14 @@ def time_rollouts(progs: dict, names: list[str], keys) -> tuple[float, float, li
 def _write_groups(out: str, rows: list[dict], n_groups: int) -> None:
     """<out>.groups.json: the groups timed so far, and over them together (their rollouts run
     back to back in the multi-env, so the times add up) env / physics."""
-    env_s, phys_s = sum(r["env_s"] for r in rows), sum(r["physics_s"] for r in rows)
+    phys_s = sum(r["physics_s"] for r in rows)
+    env_s = None if rows[0]["env_s"] is None else sum(r["env_s"] for r in rows)
     path = pathlib.Path(out).with_suffix(".groups.json")
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps({"groups_timed": len(rows), "groups": n_groups,
                                 "device": str(jax.devices()[0]),
-                                "ratio_over_timed_groups": phys_s / env_s, "per_group": rows},
+                                "ratio_over_timed_groups": phys_s / env_s if env_s else None,
+                                "per_group": rows},
                                indent=2) + "\n")
 
 
@@ -270,6 +299,9 @@ def main(argv=None) -> int:
                         "groups as one program each, back to back (default: one per group up to "
                         "the CPUs less one on >= 4 CPUs; 0: the multi-env as one program traced "
                         "here)")
+    p.add_argument("--physics-only", action="store_true",
+                   help="compile and time the physics rollout alone, no env rollout (the "
+                        "physics bound of a training ratio, measured on the same machine)")
     p.add_argument("--retime-groups", action="store_true",
                    help="with workers: time each group alone again after every compile has "
                         "ended (the per-group figures taken during compiles share the host)")
@@ -295,28 +327,32 @@ def main(argv=None) -> int:
     t_build = time.perf_counter() - t
     key = jax.random.PRNGKey(args.seed)
     t = time.perf_counter()
-    lowered, keys = env_programs(me, args.steps, args.substeps, key)
+    lowered, keys = env_programs(me, args.steps, args.substeps, key, args.physics_only)
     t_lower = time.perf_counter() - t
-    print(f"lowered reset, env rollout and physics rollout in {t_lower:.1f} s; compiling them "
-          "at once", flush=True)
+    print(f"lowered {', '.join(lowered)} in {t_lower:.1f} s; compiling them at once", flush=True)
     compiled, compile_s, compile_wall = xla_env.compile_all(lowered)
     print(f"compiled in {compile_wall:.1f} s: " + ", ".join(f"{n} {v:.1f} s" for n, v in compile_s.items()),
           flush=True)
     state = _block(compiled["reset"](keys["k0"]))
-    state, _ = _block(compiled["env"](state, keys["k1"]))  # warm-up
-    t = time.perf_counter()
-    state, r = _block(compiled["env"](state, keys["k2"]))
-    dt_env = time.perf_counter() - t
-    datas = tuple(g.data for g in state.groups)
+    env_res, datas = None, tuple(g.data for g in state.groups)
+    if not args.physics_only:
+        state, _ = _block(compiled["env"](state, keys["k1"]))  # warm-up
+        t = time.perf_counter()
+        state, r = _block(compiled["env"](state, keys["k2"]))
+        dt_env = time.perf_counter() - t
+        env_res = {"compile_reset_s": compile_s["reset"], "compile_env_rollout_s": compile_s["env"],
+                   "compile_wall_s": compile_wall, "lower_s": t_lower,
+                   "env_steps_per_s": me.batch * args.steps / dt_env, "rollout_s": dt_env,
+                   "mean_reward": float(r.mean())}
+        datas = tuple(g.data for g in state.groups)
+    else:  # two warm-ups from the resets, as in worker mode (time_rollouts)
+        datas = _block(compiled["physics"](datas, keys["k2"]))
     datas = _block(compiled["physics"](datas, keys["k1"]))  # warm-up
     t = time.perf_counter()
     _block(compiled["physics"](datas, keys["k2"]))
     dt_phys = time.perf_counter() - t
-    env_res = {"compile_reset_s": compile_s["reset"], "compile_env_rollout_s": compile_s["env"],
-               "compile_wall_s": compile_wall, "lower_s": t_lower,
-               "env_steps_per_s": me.batch * args.steps / dt_env, "rollout_s": dt_env,
-               "mean_reward": float(r.mean())}
-    phys = {"compile_rollout_s": compile_s["physics"],
+    phys = {"compile_rollout_s": compile_s["physics"], "compile_reset_s": compile_s["reset"],
+            "compile_wall_s": compile_wall, "lower_s": t_lower,
             "physics_steps_per_s": me.batch * args.steps / dt_phys, "rollout_s": dt_phys}
     return _report(args, groups, me.describe(), me.batch, t_build, env_res, phys, {})
 
@@ -328,9 +364,12 @@ def _report(args, groups, describe, batch, t_build, env_res, phys, extra) -> int
         "substeps": args.substeps, "iterations": args.iterations,
         "ls_iterations": args.ls_iterations, "tolerance": args.tolerance, "ls_loop": args.ls_loop,
         "stage_barriers": args.stage_barriers, "max_contact_points": args.max_contact_points, "device": f"{dev.platform}:{getattr(dev, 'device_kind', '')}",
+        "machine": logging_utils.machine_id(),
         "jax": jax.__version__, "python": platform.python_version(), "build_s": t_build,
-        **env_res, "physics": phys,
-        "ratio_env_over_physics": env_res["env_steps_per_s"] / phys["physics_steps_per_s"],
+        **(env_res or {}), "physics": phys,
+        "ratio_env_over_physics": (env_res["env_steps_per_s"] / phys["physics_steps_per_s"]
+                                   if env_res else None),
+        "physics_only": env_res is None,
         **extra,
     }
     rs = RESULTS / "robosuite_cpu.json"
@@ -339,22 +378,31 @@ def _report(args, groups, describe, batch, t_build, env_res, phys, extra) -> int
     rows = [
         ("device", res["device"]),
         ("groups / batch", f"{len(describe)} ({groups}) / {batch}"),
-        ("programs", env_res.get("programs", "the multi-env as one program")),
+        ("programs", "physics rollout only (--physics-only)" if env_res is None else
+         env_res.get("programs", "the multi-env as one program")),
         ("stage barriers (env and physics)", str(args.stage_barriers)),
         ("contact cap per world", str(args.max_contact_points or "none")),
-        ("compile multi-env rollout (s)", f"{env_res['compile_env_rollout_s']:.1f}"),
-        ("compile reset (s)", f"{env_res['compile_reset_s']:.1f}"),
+        *([("compile multi-env rollout (s)", f"{env_res['compile_env_rollout_s']:.1f}")]
+          if env_res else []),
+        ("compile reset (s)", f"{phys['compile_reset_s']:.1f}"),
         ("compile physics rollout (s)", f"{phys['compile_rollout_s']:.1f}"),
         ("compile wall, all at once (s)" + (", tracing in workers included" if extra else ""),
-         f"{env_res['compile_wall_s']:.1f}"),
-        ("env steps/s", f"{env_res['env_steps_per_s']:.0f}"),
+         f"{phys['compile_wall_s']:.1f}"),
+        *([("env steps/s", f"{env_res['env_steps_per_s']:.0f}")] if env_res else []),
         ("physics steps/s (same scenes, batch)", f"{phys['physics_steps_per_s']:.0f}"),
-        ("ratio env / physics", f"{res['ratio_env_over_physics']:.3f}"),
+        *([("ratio env / physics", f"{res['ratio_env_over_physics']:.3f}")] if env_res else []),
     ]
     w = max(len(r[0]) for r in rows)
     print("\n".join(f"{a:<{w}}  {b}" for a, b in rows))
     groups_md = []
-    if extra.get("per_group"):  # worker mode: each group alone, timed as it was compiled
+    if extra.get("per_group") and env_res is None:  # physics only
+        groups_md = ["", "Each group alone, timed as soon as its programs were compiled "
+                     "(* while other groups still compiled on the host):", "",
+                     "| group | worlds | compile s | physics steps/s |", "|---|---|---|---|"] + [
+            f"| {r['group']}{' *' if r['timed_during_compile'] else ''} | {r['batch']} | "
+            f"{r['compile_s']:.1f} | {r['physics_steps_per_s']:,.0f} |" for r in extra["per_group"]]
+        print("\n".join(groups_md[2:]))
+    elif extra.get("per_group"):  # worker mode: each group alone, timed as it was compiled
         groups_md = ["", "Each group alone, timed as soon as its programs were compiled "
                      "(* while other groups still compiled on the host):", "",
                      "| group | worlds | compile s | env steps/s | physics steps/s | ratio |",
@@ -379,6 +427,7 @@ def _report(args, groups, describe, batch, t_build, env_res, phys, extra) -> int
         f"Command: `bench_env.py --batch {args.batch} --steps {args.steps} --groups {groups} "
         f"--substeps {args.substeps} --workers {args.workers}"
         + (" --stage-barriers" if args.stage_barriers else "")
+        + (" --physics-only" if args.physics_only else "")
         + f" --max-contact-points {args.max_contact_points or 'none'}"
         + "`\n\n" + "\n".join(md + groups_md) + "\n")
     return 0

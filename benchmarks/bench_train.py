@@ -28,7 +28,7 @@ import jax
 from manimorph_jax import xla_env
 import jax.numpy as jnp
 
-from manimorph_jax import config, train
+from manimorph_jax import config, logging_utils, train
 
 
 def _env_only(env, unroll_length: int):
@@ -172,6 +172,7 @@ def main(argv=None) -> int:
         "command": " ".join([Path(sys.argv[0]).name] + (argv if argv is not None else sys.argv[1:])),
         "experiment": args.exp,
         "device": f"{device.platform} {getattr(device, 'device_kind', '')} x{len(jax.devices())}",
+        "machine": logging_utils.machine_id(),
         "jax": jax.__version__,
         "python": platform.python_version(),
         "groups": [g.name for g in base.env.groups],

@@ -13,6 +13,8 @@
 #   T_PHYS=200 bash benchmarks/device_run.sh physics
 # Training with the ratio to an earlier env stage's physics (same kind of card):
 #   ENV_REF=benchmarks/results/gpu_s18/bench_env.json T_TRAIN=540 bash benchmarks/device_run.sh train
+# The ratio's baseline on the same machine: a physref call, then on the warm machine
+#   PHYSREF=<that call's res/physref.json> T_TRAIN=540 bash benchmarks/device_run.sh train
 set -u
 if [ ! -f /tmp/site/.done ]; then
     ls .whl/*.whl > /dev/null 2>&1 || { echo "no wheels in .whl/: run benchmarks/device_wheels.sh here and carry .whl" >&2; exit 2; }
@@ -28,6 +30,12 @@ mkdir -p "$RES"
 # running the env stage again (physics_ratio.py refuses a bound from another card).
 if [ -n "${ENV_REF:-}" ] && [ ! -f "$RES/bench_env.json" ]; then
     cp "$ENV_REF" "$RES/bench_env.json" || exit 2
+fi
+# PHYSREF=<physref.json of an earlier call> likewise for the physref stage's bound (e.g. a
+# physref call first, then the train call on the same warm machine: physics_ratio.py says
+# whether both came from one machine).
+if [ -n "${PHYSREF:-}" ] && [ ! -f "$RES/physref.json" ]; then
+    cp "$PHYSREF" "$RES/physref.json" || exit 2
 fi
 CARD=$(nvidia-smi --query-gpu=name --format=csv,noheader | head -1 | tr -c 'A-Za-z0-9\n' _)
 echo "card $CARD"

@@ -11,6 +11,10 @@
 #            H100), then one phase by phase, then the policy alone; then, where the env stage ran
 #            in OUTDIR (or ENV_REF gave it), physics_ratio.py against its physics rollout
 #            (T_TRAIN=540; session 19, H100: 433 s cold without the policy-alone timing)
+#   physref  bench_env.py --physics-only: the env stage's physics bound alone (the 12 groups' scenes at
+#            683 worlds, random ctrl), then physics_ratio.py for a train stage in OUTDIR: the training
+#            ratio's baseline on the same machine in about half the env stage's time (not in the
+#            default set)                                                          (T_PHYSREF=300)
 #   trainphys bench_physics.py on the 12 scenes at 683 worlds (a group's share), the envs' contact
 #            cap, then physics_ratio.py: train's throughput / pure physics       (T_TRAINPHYS=540)
 #   eval     bench_eval.py, multi_osc, 1000 episodes per scene of 100 steps              (T_EVAL=540; 250 s cold was too short)
@@ -72,6 +76,15 @@ pack_cache() {  # the newest entries that fit CACHE_MB
     rm -f "$list"
 }
 trap pack_cache EXIT
+train_ratios() {  # bench_train$1.json against each physics bound in OUT_DIR (env stage, physref stage)
+    local tr="$OUT_DIR/bench_train$1.json" ref
+    [ -f "$tr" ] || return 0
+    for ref in bench_env physref; do
+        [ -f "$OUT_DIR/$ref.json" ] && $PY benchmarks/physics_ratio.py --train "$tr" \
+            --physics "$OUT_DIR/$ref.json" --out "$OUT_DIR/train_ratio_${ref#bench_}$1.json" | tee -a "$OUT_DIR/suite.log"
+    done
+    return 0
+}
 for s in $STAGES; do
     case $s in
     physics) run physics "${T_PHYS:-900}" $PY benchmarks/bench_physics.py --batches 1024 4096 16384 --steps "${PHYS_STEPS:-25}" --compile-threads 16 ${PHYS_ARGS:-} \
@@ -81,9 +94,10 @@ for s in $STAGES; do
     env)     run env "${T_ENV:-420}" $PY benchmarks/bench_env.py --batch 8196 --steps 20 ${ENV_ARGS:-} --out "$OUT_DIR/bench_env" ;;
     train)   run "train${TRAIN_TAG:-}" "${T_TRAIN:-540}" $PY benchmarks/bench_train.py --exp multi_osc --num-envs 8196 \
                  --iterations 1 ${TRAIN_ARGS:-} --out "$OUT_DIR/bench_train${TRAIN_TAG:-}"
-             [ -f "$OUT_DIR/bench_env.json" ] && [ -f "$OUT_DIR/bench_train${TRAIN_TAG:-}.json" ] && $PY benchmarks/physics_ratio.py \
-                 --train "$OUT_DIR/bench_train${TRAIN_TAG:-}.json" --physics "$OUT_DIR/bench_env.json" \
-                 --out "$OUT_DIR/train_ratio_env${TRAIN_TAG:-}.json" | tee -a "$OUT_DIR/suite.log" ;;
+             train_ratios "${TRAIN_TAG:-}" ;;
+    physref) run physref "${T_PHYSREF:-300}" $PY benchmarks/bench_env.py --batch 8196 --steps 20 --physics-only \
+                 ${ENV_ARGS:-} --out "$OUT_DIR/physref"
+             train_ratios "${TRAIN_TAG:-}" ;;
     trainphys) run trainphys "${T_TRAINPHYS:-540}" $PY benchmarks/bench_physics.py --batches 683 --steps 25 \
                  --compile-threads 16 --max-contact-points 32 --c-steps 200 --out "$OUT_DIR/physics_groups" \
                  --scenes Jaco_Lift Jaco_Door Jaco_Wipe IIWA_Lift IIWA_Door IIWA_Wipe \
@@ -105,6 +119,6 @@ for s in $STAGES; do
                  ${FUSION_ARGS:---batches 16384 4096 1024 --variants stock fused --check-steps 2 --repeats 3} \
                  --out "$OUT_DIR/step_fusion.json" ;;
     flags)   run flags "${T_FLAGS:-570}" $PY benchmarks/diag_xla_flags.py ${FLAGS_ARGS:-} --out "$OUT_DIR/xla_flags" ;;
-    *) echo "unknown stage '$s'; valid: physics env train trainphys eval lift multi flags fusion" >&2; exit 2 ;;
+    *) echo "unknown stage '$s'; valid: physics env physref train trainphys eval lift multi flags fusion" >&2; exit 2 ;;
     esac
 done

@@ -96,6 +96,9 @@ def ratios(train: dict, physics: dict, substeps: int = SUBSTEPS) -> list[dict]:
     if t_card and p_card and t_card != p_card:
         raise RatioError(f"training ran on {t_card}, the physics on {p_card}: take both on one "
                          f"kind of card")
+    t_host = train["meta"].get("machine")
+    p_host = physics.get("machine") if is_env_bench(physics) else physics.get("meta", {}).get("machine")
+    same = None if not (t_host and p_host) else t_host == p_host
     if is_env_bench(physics):
         out = []
         for row in train["rows"]:
@@ -103,7 +106,10 @@ def ratios(train: dict, physics: dict, substeps: int = SUBSTEPS) -> list[dict]:
             rate = row["train_steps_per_s"]
             out.append({"num_envs": row["num_envs"], "worlds": int(physics["batch"]),
                         "train_steps_per_s": rate, "physics_env_steps_per_s": bound,
-                        "ratio_to_physics": rate / bound, "source": "bench_env physics rollout"})
+                        "ratio_to_physics": rate / bound,
+                        "source": "bench_env physics rollout"
+                                  + (" (--physics-only)" if physics.get("physics_only") else ""),
+                        "same_machine": same})
         return out
     rows = {r["scene"]: r for r in physics["rows"]}
     out = []
@@ -120,7 +126,7 @@ def ratios(train: dict, physics: dict, substeps: int = SUBSTEPS) -> list[dict]:
         rate = row["train_steps_per_s"]
         out.append({"num_envs": row["num_envs"], "worlds": n, "train_steps_per_s": rate,
                     "physics_env_steps_per_s": bound,
-                    "ratio_to_physics": rate / bound, "groups": used})
+                    "ratio_to_physics": rate / bound, "groups": used, "same_machine": same})
     return out
 
 
@@ -147,7 +153,10 @@ def main(argv=None) -> int:
     for r in res:
         print(f"{r['num_envs']} worlds: training {r['train_steps_per_s']:,.0f} env steps/s, pure "
               f"physics {r['physics_env_steps_per_s']:,.0f} env steps/s ({args.substeps} substeps), "
-              f"ratio {r['ratio_to_physics']:.3f}")
+              f"ratio {r['ratio_to_physics']:.3f}; "
+              + {True: "both measured on one machine", False: "measured on two machines (the "
+                 "standard is one: rerun the physics on the training's machine)",
+                 None: "machine not recorded"}[r["same_machine"]])
     if args.out:
         Path(args.out).write_text(json.dumps({"physics_meta": pm, "rows": res}, indent=1) + "\n")
     return 0

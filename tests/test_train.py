@@ -411,6 +411,12 @@ def test_physics_ratio_from_bench_env_needs_the_trainers_split():
                       {"robot": "Sawyer", "task": "lift", "batch": 100}]}
     (row,) = ratio.ratios(train, env)
     assert row["physics_env_steps_per_s"] == 4000.0 and row["ratio_to_physics"] == pytest.approx(0.4)
+    assert row["source"] == "bench_env physics rollout" and row["same_machine"] is None
+    host = {"machine": "gpu-7 boot 1a2b3c4d"}
+    assert ratio.ratios({**train, "meta": {**train["meta"], **host}}, {**env, **host})[0]["same_machine"]
+    assert not ratio.ratios({**train, "meta": {**train["meta"], **host}},
+                            {**env, "machine": "gpu-7 boot 99"})[0]["same_machine"]
+    assert ratio.ratios(train, {**env, "physics_only": True})[0]["source"].endswith("(--physics-only)")
     with pytest.raises(ratio.RatioError, match="ran 25 substeps per env step, the trainer 2"):
         ratio.ratios(train, env, substeps=2)
     env["groups"][0]["batch"], env["groups"][1]["batch"] = 101, 99  # bench_env's own 200 split
