@@ -231,6 +231,35 @@ def test_nan_guard_resets_only_that_world(toy):
     np.testing.assert_allclose(out.groups[1].data.qpos, ref.groups[1].data.qpos)
 
 
+def test_step_from_a_reset_pool(toy):
+    """Env.step(state, action, fresh) (ppo's reset pool): the worlds that end start from `fresh`,
+    the others are untouched; given the resets that the step itself would draw
+    (env.fresh_key), the result is the in-step reset's."""
+    _, envs, me, step, reset, _ = toy
+    s = reset(jax.random.PRNGKey(4))
+    for _ in range(4):  # OSC worlds (horizon 5) truncate at the next step, JNT ones run on
+        s = step(s, _zeros())
+    ref = step(s, _zeros())
+    ended = np.asarray(ref.done | ref.truncation)
+    assert ended.tolist() == [True] * 3 + [False] * 3
+    pool_step = jax.jit(me.step)
+    own = jax.jit(lambda s: me.from_groups([jax.vmap(g.env.reset)(jax.vmap(env_lib.fresh_key)(gs))
+                                            for g, gs in zip(me.groups, s.groups)]))(s)
+    same = pool_step(s, _zeros(), own)
+    for x, y in zip(jax.tree.leaves(ref), jax.tree.leaves(same)):  # two programs: float rounding
+        np.testing.assert_allclose(np.asarray(x), np.asarray(y), rtol=2e-5, atol=1e-6)
+    other = reset(jax.random.PRNGKey(5))
+    out = pool_step(s, _zeros(), other)
+    for a, b, w in ((out.obs.tokens, other.obs.tokens, ended), (out.obs.tokens, ref.obs.tokens, ~ended),
+                    (out.info["final_obs"].tokens, ref.info["final_obs"].tokens, slice(None))):
+        np.testing.assert_allclose(np.asarray(a)[w], np.asarray(b)[w], rtol=2e-5, atol=1e-6)
+    q_new = np.asarray(out.groups[0].data.qpos)
+    assert np.allclose(q_new, np.asarray(other.groups[0].data.qpos))  # the ended group's worlds
+    assert not np.allclose(q_new, np.asarray(ref.groups[0].data.qpos))
+    np.testing.assert_array_equal(np.asarray(out.groups[0].info["key"]),
+                                  np.asarray(other.groups[0].info["key"]))
+
+
 def test_action_slots_route_to_actuators(toy):
     scene, envs, me, step, reset, _ = toy
     s = reset(jax.random.PRNGKey(4))

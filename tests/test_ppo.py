@@ -463,10 +463,40 @@ def test_two_devices_match_one_device(tiny_setup, tmp_path):
         assert diff < 1e-4, (name, diff)
 
 
+def test_reset_pool_keeps_the_reset_out_of_the_rollout(monkeypatch):
+    """With ppo.reset_pool (the MJX envs' default) a part's rollout program traces no env reset
+    (its pool comes from the part's reset program); without it every step traces one."""
+    sys.path.insert(0, str(ROOT / "tests"))
+    import remote_parts
+
+    from manimorph_jax import env as env_lib
+
+    calls = [0]
+    real = env_lib.Env.reset
+
+    def counted(self, key):
+        calls[0] += 1
+        return real(self, key)
+
+    monkeypatch.setattr(env_lib.Env, "reset", counted)
+    for pool in (True, False):
+        env = remote_parts.toy_env()  # new Env objects: nothing cached from another trace
+        cfg = dataclasses.replace(remote_parts.ppo_config(), reset_pool=pool)
+        assert ppo.uses_pool(env, cfg) is pool
+        sub = env.parts()[0][0]
+        progs = ppo.part_programs(sub, TinyNets(), cfg, 0, 0)
+        rollout, args = progs["rollout", 0]
+        assert len(args) == (6 if pool else 5)  # the raw pool after the raw env state
+        calls[0] = 0
+        jax.eval_shape(rollout, *args)
+        assert (calls[0] == 0) is pool, (pool, calls[0])
+
+
 def test_worker_traced_parts_match_in_process():
     """TrainFns.compile(remote=...): each group's reset and rollout traced in its own worker
     process (compile_procs), compiled here, trains exactly like the in-process programs (toy MJX
-    multi-env of two groups, OSC and JNT)."""
+    multi-env of two groups, OSC and JNT), and like the one fused program; all with the reset
+    pool (PPOConfig.reset_pool)."""
     sys.path.insert(0, str(ROOT / "tests"))
     import remote_parts
 
@@ -483,11 +513,16 @@ def test_worker_traced_parts_match_in_process():
     # rounding (bit for bit with XLA's default optimisations, not with the suite's -O0 codegen).
     for x, y in zip(jax.tree.leaves(a.env_state), jax.tree.leaves(b.env_state)):
         np.testing.assert_allclose(np.asarray(x), np.asarray(y), rtol=2e-5, atol=1e-6)
+    assert ppo.uses_pool(env, cfg)
+    fused = ppo.make_train_fns(env, TinyNets(), cfg, mesh=ppo.make_mesh(1), split=False)
+    f = fused.init(jax.random.PRNGKey(1))
     for _ in range(2):
         a, ma = local.iteration(a)
         b, mb = remote.iteration(b)
+        f, mf = fused.iteration(f)
     _assert_same_training(a, ma, b, mb)
-    assert local.trace_count() == 1 and remote.trace_count() == 1
+    _assert_same_training(a, ma, f, mf)
+    assert local.trace_count() == 1 and remote.trace_count() == 1 and fused.trace_count() == 1
     penv, pcfg = tiny_parts()
     fused = ppo.make_train_fns(penv, TinyNets(), pcfg, mesh=ppo.make_mesh(1), split=False)
     with pytest.raises(ValueError, match="needs an env with parts"):

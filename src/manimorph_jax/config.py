@@ -149,6 +149,12 @@ class PPOConfig:
         `shared`), in rollouts and updates; each minibatch then holds an equal share of every
         group's samples (stratified). Same function, less work; False: per world, minibatches
         drawn from all samples at once.
+      reset_pool: for envs that take their resets from outside the step
+        (`resets_from_pool`: the MJX envs), each rollout's resets are drawn once, by a separate
+        program, before it starts (one fresh reset state per world; a world that ends twice in
+        one rollout starts both episodes from it), so the rollout's step program holds no copy
+        of the reset (29-36 % of one group's env step); False: every step computes a fresh
+        reset for every world (env.Env.step without `fresh`).
     """
 
     num_envs: int = 3072
@@ -171,6 +177,7 @@ class PPOConfig:
     obs_clip: float = 10.0
     normalize_advantages: bool = True
     share_morphology: bool = True
+    reset_pool: bool = True
 
     def __post_init__(self):
         if self.lr_schedule not in LR_SCHEDULES:

@@ -11,6 +11,12 @@ success and termination are read from the resulting data (like robosuite, withou
 forward pass: kinematics are those of the last substep). Worlds that terminate, reach the
 horizon or go non-finite (NaN guard) are reset inside `step`; the returned State then holds the
 new episode's first observation, and `info["final_obs"]` the finished episode's last one.
+
+`step(state, action, fresh)` takes the reset state from `fresh` (a reset drawn beforehand, e.g.
+by the trainer's separately compiled reset program once per rollout: ppo's reset pool) instead
+of computing one inside the step: the same result where `fresh` is the reset `step` would draw,
+and a step program without a copy of the reset (29-36 % of one group's env step: BENCHMARKS.md,
+session 20).
 """
 
 from __future__ import annotations
@@ -341,12 +347,14 @@ class Env:
             },
         )
 
-    def step(self, state: State, action: jax.Array) -> State:
+    def step(self, state: State, action: jax.Array, fresh: State | None = None) -> State:
         """One 20 Hz control step with auto-reset.
 
         Args:
           state: the world's State.
           action: [N_MAX, A_SLOT] in [-1, 1]; slots outside act_mask are ignored.
+          fresh: the State a reset starts from (None: `reset` of the key that `state` carries,
+            `fresh_key(state)`, computed here).
         Returns:
           The next State (after an auto-reset where done | truncation).
         """
@@ -374,7 +382,8 @@ class Env:
         episode_return = state.info["episode_return"] + reward
 
         k_reset, k_next = jax.random.split(state.info["key"])
-        fresh = self.reset(k_reset)
+        if fresh is None:
+            fresh = self.reset(k_reset)
         reset = terminated | truncation
 
         def pick(a, b):
@@ -452,12 +461,20 @@ def batch_reset(env: Env, key: jax.Array, batch: int) -> State:
     return jax.vmap(jax.jit(env.reset))(jax.random.split(key, batch))
 
 
-def batch_step(env: Env, state: State, action: jax.Array) -> State:
-    """vmap of env.step. action: [B, N_MAX, A_SLOT].
+def fresh_key(state: State) -> jax.Array:
+    """The key of the reset that `Env.step(state, ...)` computes for a world when it is given no
+    `fresh` state (one world; vmap for a batch)."""
+    return jax.random.split(state.info["key"])[0]
+
+
+def batch_step(env: Env, state: State, action: jax.Array, fresh: State | None = None) -> State:
+    """vmap of env.step. action: [B, N_MAX, A_SLOT]; fresh: [B] reset states or None (Env.step).
 
     The inner jit makes tracing cheaper: the one-world step is traced once into a jaxpr, which
     vmap then batches equation by equation, instead of running MJX's Python under the batching
     tracer (Sawyer Lift OSC on a 2-core CPU: 9.6 s instead of 13.2 s). The compiled program is
     the same, as XLA inlines the inner call.
     """
-    return jax.vmap(jax.jit(env.step))(state, action)
+    if fresh is None:
+        return jax.vmap(jax.jit(env.step))(state, action)
+    return jax.vmap(jax.jit(env.step))(state, action, fresh)

@@ -79,7 +79,9 @@ def rollout_episodes(env: Any, policy: Policy, params: Any, key: jax.Array,
 
     Every world starts from `env.reset`; `episode_length` steps are taken and each world's
     statistics freeze at its first termination or truncation (the env auto-resets after it,
-    and what follows belongs to another episode).
+    and what follows belongs to another episode: for an env that takes its resets from outside
+    the step, `resets_from_pool`, that episode starts from the world's first reset again, so
+    the program holds one copy of the reset rather than a second inside the step).
 
     Args:
       env: batched env (reset(key) -> State [B], step(state, action [B, N_MAX, A_SLOT])).
@@ -101,11 +103,12 @@ def rollout_episodes(env: Any, policy: Policy, params: Any, key: jax.Array,
     k_reset, k_act = jax.random.split(key)
     state = env.reset(k_reset)
     b = state.reward.shape[0]
+    fresh = (state,) if getattr(env, "resets_from_pool", False) else ()
 
     def step(carry, xs):
         state, alive, ret, success, length, first = carry
         t, k = xs
-        state = env.step(state, policy(params, state.obs, k))
+        state = env.step(state, policy(params, state.obs, k), *fresh)
         ret = ret + alive * state.reward
         length = length + alive
         s = _success(state.metrics, state.reward) * alive

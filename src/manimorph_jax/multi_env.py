@@ -144,15 +144,18 @@ class MultiEnv:
         keys = jax.random.split(key, len(self.groups))
         return self.from_groups([self.reset_group(i, k) for i, k in enumerate(keys)])
 
-    def step(self, state: MultiState, action: jax.Array) -> MultiState:
-        """One control step of every world. action: [B, N_MAX, A_SLOT]."""
+    def step(self, state: MultiState, action: jax.Array, fresh: MultiState | None = None
+             ) -> MultiState:
+        """One control step of every world. action: [B, N_MAX, A_SLOT]; fresh: the states the
+        worlds that end start from (e.g. `reset(key)`; None: each group's step draws its own,
+        env.Env.step)."""
         if action.shape != (self.batch, N_MAX, A_SLOT):
             raise ValueError(f"action has shape {tuple(action.shape)}, expected "
                              f"({self.batch}, {N_MAX}, {A_SLOT})")
         states = []
         for i, (g, s) in enumerate(zip(self.groups, state.groups)):
             a = action[self.offsets[i]:self.offsets[i + 1]]
-            states.append(env_lib.batch_step(g.env, s, a))
+            states.append(env_lib.batch_step(g.env, s, a, None if fresh is None else fresh.groups[i]))
         return self._view(states)
 
     def describe(self) -> list[dict[str, Any]]:

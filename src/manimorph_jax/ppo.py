@@ -43,13 +43,31 @@ BATCH_AXIS = "batch"
 
 
 class Env(Protocol):
-    """The env protocol of docs/ARCHITECTURE.md (batched, pure)."""
+    """The env protocol of docs/ARCHITECTURE.md (batched, pure). An env with
+    `resets_from_pool = True` also takes `step(state, action, fresh)`: the reset states that
+    worlds ending in the step start from (`reset`'s result; see PPOConfig.reset_pool)."""
 
     num_envs: int
 
     def reset(self, key: jax.Array) -> Any: ...
 
     def step(self, state: Any, action: jax.Array) -> Any: ...
+
+
+POOL_STREAM = 0x5EED_900D
+"""fold_in data of the reset pool's key: far from the small indices that jax.random.split's
+keys are counted by, so the pool's key is none of the iteration's other keys."""
+
+
+def pool_key(key: jax.Array) -> jax.Array:
+    """The key of an iteration's reset pool from its TrainState.key (`env.reset(pool_key(k))`
+    is the pool; a group's part is `reset_group(i, split(pool_key(k), groups)[i])`)."""
+    return jax.random.fold_in(key, POOL_STREAM)
+
+
+def uses_pool(env: Any, cfg: PPOConfig) -> bool:
+    """Whether rollouts of `env` take their resets from a pool (PPOConfig.reset_pool)."""
+    return bool(cfg.reset_pool and getattr(env, "resets_from_pool", False))
 
 
 class Networks(Protocol):
@@ -182,6 +200,7 @@ def rollout(
     episode: EpisodeStats,
     key: jax.Array,
     unroll_length: int,
+    fresh: Any = None,
 ) -> tuple[Any, EpisodeStats, Transition, dict[str, jax.Array]]:
     """Steps the batched env `unroll_length` times with actions from `policy`.
 
@@ -192,6 +211,8 @@ def rollout(
       episode: EpisodeStats [B].
       key: PRNG key.
       unroll_length: T.
+      fresh: the reset pool, reset states [B] that worlds ending in the rollout start from
+        (`env.step(state, action, fresh)`); None: the env resets inside its step.
 
     Returns:
       (env_state, episode, transitions [T, B], metrics) where metrics hold sums over the
@@ -199,18 +220,18 @@ def rollout(
       per-step metrics.
     """
     env_state, episode, traj, finished, env_means = _rollout_scan(
-        env, policy, env_state, episode, key, unroll_length)
+        env, policy, env_state, episode, key, unroll_length, fresh)
     return env_state, episode, traj, _rollout_metrics(traj, finished, env_means)
 
 
-def _rollout_scan(env, policy, env_state, episode, key, unroll_length):
+def _rollout_scan(env, policy, env_state, episode, key, unroll_length, fresh=None):
     """`rollout` before its metrics: also returns the per-step episode ends ("finished",
     [T, B] each) and the env metrics' per-step means over the batch ([T] each)."""
 
     def step(carry, step_key):
         state, ep = carry
         action, log_prob = policy(state.obs, step_key)
-        nstate = env.step(state, action)
+        nstate = env.step(state, action) if fresh is None else env.step(state, action, fresh)
         term = nstate.done.astype(jnp.float32)
         trunc = nstate.truncation.astype(jnp.float32)
         end = jnp.maximum(term, trunc)
@@ -284,15 +305,16 @@ def _policy(nets: "Networks", cfg: PPOConfig, params, normalizer,
 
 
 def _part_rollout(sub: Env, nets: "Networks", cfg: PPOConfig, offset: int, size: int,
-                  params, normalizer, key, episode: EpisodeStats, state):
+                  params, normalizer, key, episode: EpisodeStats, state, fresh=None):
     """One part's rollout (worlds offset .. offset + size of the whole batch) from the whole
-    batch's episode stats and the part's env state; the action noise is drawn for all
-    cfg.num_envs worlds and sliced, so the samples equal a whole-batch rollout's."""
+    batch's episode stats and the part's env state (and its part of the reset pool); the action
+    noise is drawn for all cfg.num_envs worlds and sliced, so the samples equal a whole-batch
+    rollout's."""
     _, k_roll, _ = jax.random.split(key, 3)
     episode = jax.tree.map(lambda x: x[offset:offset + size], episode)
     policy = _policy(nets, cfg, params, normalizer, rows=(offset, cfg.num_envs),
                      groups=morphology_groups(sub, cfg))
-    return _rollout_scan(sub, policy, state, episode, k_roll, cfg.unroll_length)
+    return _rollout_scan(sub, policy, state, episode, k_roll, cfg.unroll_length, fresh)
 
 
 def abstract_params(nets: "Networks", obs: layout.Obs) -> tuple[Any, Any]:
@@ -313,8 +335,9 @@ def part_programs(sub: Env, nets: "Networks", cfg: PPOConfig, index: int, offset
       with `reset_group(0, key) -> raw state` and `part_from_raw(raw) -> state`.
     reset(key_i) -> raw part state, key_i being the part's key of
       jax.random.split(init's env key, number of parts).
-    rollout(params, normalizer, key, episode, raw) -> what a part rollout returns, where key
-      is the TrainState's key and episode the whole batch's EpisodeStats.
+    rollout(params, normalizer, key, episode, raw[, fresh]) -> what a part rollout returns,
+      where key is the TrainState's key, episode the whole batch's EpisodeStats and fresh
+      (where `uses_pool`) the part's raw reset pool, `reset(split(pool_key(key), parts)[index])`.
     """
     reset = jax.jit(lambda k: sub.reset_group(0, k))
     key = jax.ShapeDtypeStruct((2,), jnp.uint32)
@@ -323,12 +346,13 @@ def part_programs(sub: Env, nets: "Networks", cfg: PPOConfig, index: int, offset
     params, normalizer = abstract_params(nets, obs)
     episode = jax.eval_shape(lambda: EpisodeStats.zeros(cfg.num_envs))
 
-    def run(params, normalizer, key, episode, raw):
+    def run(params, normalizer, key, episode, raw, fresh=None):
         return _part_rollout(sub, nets, cfg, offset, sub.num_envs, params, normalizer, key,
-                             episode, sub.part_from_raw(raw))
+                             episode, sub.part_from_raw(raw),
+                             None if fresh is None else sub.part_from_raw(fresh))
 
-    return {("reset", index): (reset, (key,)),
-            ("rollout", index): (jax.jit(run), (params, normalizer, key, episode, raw))}
+    args = (params, normalizer, key, episode, raw) + ((raw,) if uses_pool(sub, cfg) else ())
+    return {("reset", index): (reset, (key,)), ("rollout", index): (jax.jit(run), args)}
 
 
 def _rollout_metrics(traj: Transition, finished, env_means) -> dict[str, jax.Array]:
@@ -738,6 +762,7 @@ def make_train_fns(
     traces: dict[str, int] = {}
     parts = tuple(env.parts()) if split and hasattr(env, "parts") else ()
     groups = morphology_groups(env, cfg)
+    pooled = uses_pool(env, cfg)
     # The update's minibatches are [G, m] with shared morphologies where the groups' samples
     # split evenly into minibatches (and over the devices); else [G * m] drawn from all.
     per_group = cfg.steps_per_iteration // max(groups, 1)
@@ -817,20 +842,23 @@ def make_train_fns(
     def iteration(ts: TrainState):
         traces["iteration"] = traces.get("iteration", 0) + 1  # trace time only: compilations
         _, k_roll, _ = jax.random.split(ts.key, 3)
+        fresh = env.reset(pool_key(ts.key)) if pooled else None
         env_state, episode, traj, roll_metrics = rollout(
             env, policy_fn(ts.params, ts.normalizer), ts.env_state, ts.episode, k_roll,
-            cfg.unroll_length,
+            cfg.unroll_length, fresh,
         )
         return learn(ts, env_state, episode, traj, roll_metrics)
 
     def part_rollout(i: int, sub: Env, offset: int, size: int):
         """Part i's rollout alone: its worlds' rows of what `iteration`'s rollout computes (the
-        action noise is drawn for all B worlds and sliced, so the samples are the same)."""
+        action noise is drawn for all B worlds and sliced, so the samples are the same; with
+        the reset pool, `fresh` is the part's raw pool, `part_reset(i)` of its pool key)."""
 
-        def run(ts: TrainState):
+        def run(ts: TrainState, fresh=None):
             traces[f"rollout{i}"] = traces.get(f"rollout{i}", 0) + 1
             outs = _part_rollout(sub, nets, cfg, offset, size, ts.params, ts.normalizer, ts.key,
-                                 ts.episode, env.part_state(ts.env_state, i))
+                                 ts.episode, env.part_state(ts.env_state, i),
+                                 None if fresh is None else sub.part_from_raw(fresh))
             if n_dev == 1:
                 return outs
             return jax.lax.with_sharding_constraint(outs, part_out_shardings(outs))
@@ -917,13 +945,36 @@ def make_train_fns(
         return jax.tree.map(lambda x, s: jax.ShapeDtypeStruct(x.shape, x.dtype, sharding=s),
                             abstract, shardings)
 
+    def part_reset(i: int):
+        """Part i's raw reset state from its key: its share of `env.reset` (reset pool)."""
+        return lambda k: env.reset_group(i, k)
+
+    def abstract_pools():
+        """Each part's raw reset pool, abstract, placed as the env state's worlds are."""
+        key = abstract_state().key
+        out = []
+        for i in range(len(parts)):
+            shape = jax.eval_shape(part_reset(i), key)
+            out.append(jax.tree.map(lambda x, s: jax.ShapeDtypeStruct(x.shape, x.dtype, sharding=s),
+                                    shape, _batch_shardings(shape, mesh)))
+        return key, out
+
     def jitted(name: str):
         """The in-process jitted programs, made on first use (they need the shardings)."""
         if name not in lazy:
             shardings = abstract_and_shardings()[1]
-            if name == "rollouts":
+            if name == "rollouts" and pooled:
+                pools = abstract_pools()[1]
+                lazy[name] = [jax.jit(part_rollout(i, *p), in_shardings=(
+                    shardings, jax.tree.map(lambda x: x.sharding, pools[i])))
+                              for i, p in enumerate(parts)]
+            elif name == "rollouts":
                 lazy[name] = [jax.jit(part_rollout(i, *p), in_shardings=(shardings,))
                               for i, p in enumerate(parts)]
+            elif name == "resets":
+                pools = abstract_pools()[1]
+                lazy[name] = [jax.jit(part_reset(i), out_shardings=jax.tree.map(
+                    lambda x: x.sharding, pools[i])) for i in range(len(parts))]
             elif name == "update":
                 lazy[name] = jax.jit(update, out_shardings=(shardings, replicated),
                                      donate_argnums=donated)
@@ -935,7 +986,12 @@ def make_train_fns(
     compiled: dict[str, Any] = {}
     if parts:
         def run_rollouts(ts):
-            return tuple(r(ts) for r in compiled.get("rollouts") or jitted("rollouts"))
+            rollouts = compiled.get("rollouts") or jitted("rollouts")
+            if not pooled:
+                return tuple(r(ts) for r in rollouts)
+            resets = compiled.get("resets") or jitted("resets")
+            keys = jax.random.split(pool_key(ts.key), len(parts))
+            return tuple(r(ts, reset(k)) for r, reset, k in zip(rollouts, resets, keys))
 
         def run_update(ts, outs):
             return (compiled.get("update") or jitted("update"))(ts, outs)
@@ -957,12 +1013,20 @@ def make_train_fns(
 
         def lower_all():
             ts = abstract_state()
-            lows = [r.lower(ts) for r in jitted("rollouts")]
-            return {**{f"rollout{i}": low for i, low in enumerate(lows)},
+            resets = {}
+            if pooled:
+                key, pools = abstract_pools()
+                lows = [r.lower(ts, p) for r, p in zip(jitted("rollouts"), pools)]
+                resets = {f"reset{i}": r.lower(key) for i, r in enumerate(jitted("resets"))}
+            else:
+                lows = [r.lower(ts) for r in jitted("rollouts")]
+            return {**{f"rollout{i}": low for i, low in enumerate(lows)}, **resets,
                     "update": lower_update(ts, [low.out_info for low in lows])}
 
         def keep(done):
             compiled["rollouts"] = [done[f"rollout{i}"] for i in range(len(parts))]
+            if pooled:
+                compiled["resets"] = [done[f"reset{i}"] for i in range(len(parts))]
             compiled["update"] = done["update"]
     else:
         def run_iteration(ts):
@@ -992,10 +1056,12 @@ def make_train_fns(
 
         def rollout_of(i):
             prog = done["rollout", i]
-            return lambda ts: prog(ts.params, ts.normalizer, ts.key, ts.episode,
-                                   env.part_raw(ts.env_state, i))
+            return lambda ts, *fresh: prog(ts.params, ts.normalizer, ts.key, ts.episode,
+                                           env.part_raw(ts.env_state, i), *fresh)
 
         compiled["rollouts"] = [rollout_of(i) for i in range(len(parts))]
+        if pooled:  # the workers' reset programs (also init's) draw the pools
+            compiled["resets"] = list(remote_resets)
         compiled["update"] = done["update"]
 
     def compile_programs(threads: int | None = None, log: Callable[[str], None] | None = None,
@@ -1049,14 +1115,17 @@ def eval_episodes(env: Env, nets: Networks, cfg: PPOConfig, episode_length: int,
     """One deterministic episode per world of `env` from `state` (a fresh reset): the mean
     action for `episode_length` steps. Returns per-world (return, success, length, task id):
     reward counts until the first termination or truncation, and success means the env's
-    "success" metric was set at some step of the episode."""
+    "success" metric was set at some step of the episode. An env with `resets_from_pool`
+    restarts an ended world from `state` (ignored: the episode is over), so the program holds
+    no reset."""
     groups = morphology_groups(env, cfg)
+    fresh = (state,) if getattr(env, "resets_from_pool", False) else ()
     act = lambda obs: distributions.mode(
         *policy_outputs(nets, cfg, params, normalizer, obs, groups))
 
     def step(carry, _):
         state, alive, ret, success, length = carry
-        state = env.step(state, act(state.obs))
+        state = env.step(state, act(state.obs), *fresh)
         ret = ret + alive * state.reward
         length = length + alive
         s = success_of(state.metrics, ret)
@@ -1143,9 +1212,11 @@ __all__ = [
     "normalize_obs",
     "part_eval_programs",
     "policy_outputs",
+    "pool_key",
     "ppo_loss",
     "rollout",
     "sgd_epoch",
     "update_normalizer",
+    "uses_pool",
 ]
 

@@ -116,6 +116,7 @@ class MjxEnv:
     """
 
     groups_share_context = True
+    resets_from_pool = True  # step(state, action, fresh): ppo draws the resets of a rollout
 
     def __init__(self, multi, *, reach_reward: bool = False, _sizes: tuple[int, int] | None = None):
         self.multi = multi
@@ -134,8 +135,8 @@ class MjxEnv:
     def reset(self, key: jax.Array):
         return self.multi.reset(key)
 
-    def step(self, state, action: jax.Array):
-        return self._reward(self.multi.step(state, action))
+    def step(self, state, action: jax.Array, fresh=None):
+        return self._reward(self.multi.step(state, action, fresh))
 
     def _reward(self, state):
         return state.replace(reward=state.metrics["reward/reach"]) if self.reach_reward else state
