@@ -28,7 +28,7 @@ import jax
 from manimorph_jax import xla_env
 import jax.numpy as jnp
 
-from manimorph_jax import config, logging_utils, train
+from manimorph_jax import config, logging_utils, ppo, train
 
 
 def _env_only(env, unroll_length: int):
@@ -48,8 +48,6 @@ def _policy_only(trainer, cfg: config.ExperimentConfig, state, iterations: int) 
     group's worlds, each step's observation nudged by the last step's actions (so nothing is
     loop-invariant), times the number of groups (they are of one size, their node slots padded
     to the same N_MAX). Against the rollout phase it says how much of it is the policy."""
-    from manimorph_jax import ppo
-
     env, nets, p = trainer.env, trainer.nets, cfg.ppo
     parts = list(env.parts()) if hasattr(env, "parts") else [(None, None, p.num_envs)]
     obs = (env.part_state(state.env_state, 0) if hasattr(env, "parts") else state.env_state).obs
@@ -78,8 +76,6 @@ def _policy_only(trainer, cfg: config.ExperimentConfig, state, iterations: int) 
 def bench(cfg: config.ExperimentConfig, iterations: int, fused: bool = False) -> dict:
     trainer = train.build(cfg)
     if fused:  # one program for the whole iteration instead of per-group rollouts + update
-        from manimorph_jax import ppo
-
         trainer = trainer._replace(fns=ppo.make_train_fns(
             trainer.env, trainer.nets, cfg.ppo, mesh=trainer.fns.mesh, donate=True, split=False))
     workers = 0 if fused else train.trace_workers(cfg, trainer)
@@ -112,6 +108,7 @@ def bench(cfg: config.ExperimentConfig, iterations: int, fused: bool = False) ->
         "programs": "fused" if fused else "split",
         "trace_workers": workers,
         "microbatches": trainer.fns.microbatches,
+        "reset_pool": ppo.uses_pool(trainer.env, cfg.ppo),
         "compile_s": round(t_compile, 2),
         "init_s": round(t_init, 2),
         "first_iteration_s": round(t_first, 2),
@@ -178,8 +175,9 @@ def main(argv=None) -> int:
         "groups": [g.name for g in base.env.groups],
         "net": type(base.net).__name__,
     }
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(f"{args.out}.json").write_text(json.dumps({"meta": meta, "rows": rows}, indent=2) + "\n")
-    cols = ["num_envs", "programs", "trace_workers", "microbatches", "compile_s", "init_s", "train_steps_per_s",
+    cols = ["num_envs", "programs", "trace_workers", "microbatches", "reset_pool", "compile_s", "init_s", "train_steps_per_s",
             "env_steps_per_s", "ratio_to_env", "iteration_s", "phase_rollout_s", "policy_only_s",
             "phase_update_s", "first_iteration_s"]
     md = [f"# bench_train: {args.exp} on {meta['device']} (jax {meta['jax']})", "",

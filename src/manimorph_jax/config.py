@@ -154,7 +154,8 @@ class PPOConfig:
         program, before it starts (one fresh reset state per world; a world that ends twice in
         one rollout starts both episodes from it), so the rollout's step program holds no copy
         of the reset (29-36 % of one group's env step); False: every step computes a fresh
-        reset for every world (env.Env.step without `fresh`).
+        reset for every world (env.Env.step without `fresh`), as it also does on several
+        devices (a sharded pool is not tested yet).
     """
 
     num_envs: int = 3072

@@ -45,7 +45,9 @@ BATCH_AXIS = "batch"
 class Env(Protocol):
     """The env protocol of docs/ARCHITECTURE.md (batched, pure). An env with
     `resets_from_pool = True` also takes `step(state, action, fresh)`: the reset states that
-    worlds ending in the step start from (`reset`'s result; see PPOConfig.reset_pool)."""
+    worlds ending in the step start from (`reset`'s result; see PPOConfig.reset_pool); with
+    parts it has `reset_group(i, key)` and `from_groups(raws)`, `reset(key)` being
+    `from_groups([reset_group(i, k) for i, k in enumerate(split(key, parts))])`."""
 
     num_envs: int
 
@@ -762,7 +764,9 @@ def make_train_fns(
     traces: dict[str, int] = {}
     parts = tuple(env.parts()) if split and hasattr(env, "parts") else ()
     groups = morphology_groups(env, cfg)
-    pooled = uses_pool(env, cfg)
+    # The pool on one device only for now: sharded pools (several devices) are not tested yet,
+    # so a mesh of several keeps the in-step reset.
+    pooled = uses_pool(env, cfg) and n_dev == 1
     # The update's minibatches are [G, m] with shared morphologies where the groups' samples
     # split evenly into minibatches (and over the devices); else [G * m] drawn from all.
     per_group = cfg.steps_per_iteration // max(groups, 1)
@@ -889,10 +893,13 @@ def make_train_fns(
     remote_resets: list = []  # per-part reset programs from compile(remote=...)
 
     def reset_env(k_env):
-        if not remote_resets:
+        # The parts' compiled reset programs where there are (the workers', or the reset pool's
+        # here): `env.reset` of the same key, without compiling it once more.
+        resets = remote_resets or compiled.get("resets")
+        if not resets:
             return jax.jit(env.reset)(k_env)
-        keys = jax.random.split(k_env, len(remote_resets))
-        return env.from_groups([r(k) for r, k in zip(remote_resets, keys)])
+        keys = jax.random.split(k_env, len(resets))
+        return env.from_groups([r(k) for r, k in zip(resets, keys)])
 
     def init(key: jax.Array) -> TrainState:
         k_env, k_net, k_train = jax.random.split(key, 3)

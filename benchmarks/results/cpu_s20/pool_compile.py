@@ -1,7 +1,7 @@
 """Session 20's CPU record: the trainer's rollout program of one group with and without the
 reset pool (PPOConfig.reset_pool): StableHLO ops, XLA compile time (CPU) and the rollout's run
 time. One variant per process (no compile shared), multi_osc's networks and PPO settings on
-one group's worlds, random-init weights; the rollout is timed from a reset state, best of 2
+one group's worlds, random-init weights; the rollout is timed from a reset state, best of 4
 (the pool variant also runs its reset program first, as the trainer does each iteration).
 
     .venv/bin/python benchmarks/results/cpu_s20/pool_compile.py {pool|nopool} [GROUP] [WORLDS]
@@ -46,7 +46,7 @@ normalizer = ppo.init_normalizer(obs1.tokens.shape[-1], obs1.tokens.shape[-2])
 episode = ppo.EpisodeStats.zeros(cfg.ppo.num_envs)
 key = jax.random.PRNGKey(2)
 runs = []
-for r in range(3):
+for r in range(5):
     t = time.perf_counter()
     extra = (reset(jax.random.PRNGKey(10 + r)),) if variant == "pool" else ()
     jax.block_until_ready(prog(params, normalizer, key, episode, raw, *extra))
