@@ -108,7 +108,7 @@ def bench(cfg: config.ExperimentConfig, iterations: int, fused: bool = False) ->
         "programs": "fused" if fused else "split",
         "trace_workers": workers,
         "microbatches": trainer.fns.microbatches,
-        "reset_pool": ppo.uses_pool(trainer.env, cfg.ppo),
+        "reset_pool": trainer.fns.reset_pool,
         "compile_s": round(t_compile, 2),
         "init_s": round(t_init, 2),
         "first_iteration_s": round(t_first, 2),

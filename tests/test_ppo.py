@@ -341,6 +341,7 @@ def test_split_programs_match_one_program():
     env, cfg = tiny_parts()
     assert len(env.parts()) == 2
     split = ppo.make_train_fns(env, TinyNets(), cfg, mesh=ppo.make_mesh(1))
+    assert not split.reset_pool  # the reacher resets inside its step
     fused = ppo.make_train_fns(env, TinyNets(), cfg, mesh=ppo.make_mesh(1), split=False)
     assert split.compile() > 0 and fused.compile() > 0
     assert split.compile() == 0.0  # compiled once
@@ -513,7 +514,7 @@ def test_worker_traced_parts_match_in_process():
     # rounding (bit for bit with XLA's default optimisations, not with the suite's -O0 codegen).
     for x, y in zip(jax.tree.leaves(a.env_state), jax.tree.leaves(b.env_state)):
         np.testing.assert_allclose(np.asarray(x), np.asarray(y), rtol=2e-5, atol=1e-6)
-    assert ppo.uses_pool(env, cfg)
+    assert ppo.uses_pool(env, cfg) and local.reset_pool and remote.reset_pool
     fused = ppo.make_train_fns(env, TinyNets(), cfg, mesh=ppo.make_mesh(1), split=False)
     f = fused.init(jax.random.PRNGKey(1))
     for _ in range(2):

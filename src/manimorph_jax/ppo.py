@@ -700,6 +700,7 @@ class TrainFns(NamedTuple):
         each phase to finish: seconds holds "rollout_s" (all parts' rollouts) and "update_s"
         (join, GAE, epochs) where the programs are split, else "iteration_s" (benchmarks).
       microbatches: microbatches per minibatch gradient (`microbatch_count`; 1: one pass).
+      reset_pool: whether the rollouts take their resets from a pool (PPOConfig.reset_pool).
     """
 
     init: Callable[[jax.Array], TrainState]
@@ -710,6 +711,7 @@ class TrainFns(NamedTuple):
     compile: Callable[..., float]
     timed_iteration: Callable[[TrainState], tuple[TrainState, dict[str, jax.Array], dict[str, float]]]
     microbatches: int = 1
+    reset_pool: bool = False
 
 
 def make_mesh(num_devices: int = 0) -> Mesh:
@@ -1114,6 +1116,7 @@ def make_train_fns(
         compile=compile_programs,
         timed_iteration=timed_iteration,
         microbatches=microbatches,
+        reset_pool=pooled,
     )
 
 

@@ -410,7 +410,9 @@ def train(
         print(f"run {run_dir}: {cfg.name}, {cfg.ppo.num_envs} worlds on {fns.mesh.devices.size} "
               f"device(s) ({backend}), iterations {start} -> {stop} of {total}"
               + (f"; each minibatch's gradient in {fns.microbatches} microbatches (ppo.max_microbatch "
-                 f"{cfg.ppo.max_microbatch})" if fns.microbatches > 1 else ""), flush=True)
+                 f"{cfg.ppo.max_microbatch})" if fns.microbatches > 1 else "")
+              + ("; each rollout's resets drawn before it (ppo.reset_pool)" if fns.reset_pool else ""),
+              flush=True)
     timed_out = False
     if start < stop:  # the iteration's programs, compiled at once (a no-op once compiled)
         fns.compile(log=None if quiet else (lambda msg: print(msg, flush=True)))
