@@ -92,12 +92,13 @@ def ratios(train: dict, physics: dict, substeps: int = SUBSTEPS) -> list[dict]:
     """One dict per bench_train row: the physics bound in env steps/s and the ratio to it."""
     groups = train["meta"]["groups"]
     t_card = card(train["meta"].get("device"))
-    p_card = card(physics.get("device") if is_env_bench(physics) else physics.get("meta", {}).get("device"))
+    p_meta = physics if is_env_bench(physics) else physics.get("meta", {})
+    p_card = card(p_meta.get("device"))
     if t_card and p_card and t_card != p_card:
         raise RatioError(f"training ran on {t_card}, the physics on {p_card}: take both on one "
                          f"kind of card")
     t_host = train["meta"].get("machine")
-    p_host = physics.get("machine") if is_env_bench(physics) else physics.get("meta", {}).get("machine")
+    p_host = p_meta.get("machine")
     same = None if not (t_host and p_host) else t_host == p_host
     if is_env_bench(physics):
         out = []

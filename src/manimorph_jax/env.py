@@ -475,6 +475,4 @@ def batch_step(env: Env, state: State, action: jax.Array, fresh: State | None = 
     tracer (Sawyer Lift OSC on a 2-core CPU: 9.6 s instead of 13.2 s). The compiled program is
     the same, as XLA inlines the inner call.
     """
-    if fresh is None:
-        return jax.vmap(jax.jit(env.step))(state, action)
-    return jax.vmap(jax.jit(env.step))(state, action, fresh)
+    return jax.vmap(jax.jit(env.step))(state, action, fresh)  # fresh None: a leafless pytree

@@ -959,14 +959,18 @@ def make_train_fns(
         return lambda k: env.reset_group(i, k)
 
     def abstract_pools():
-        """Each part's raw reset pool, abstract, placed as the env state's worlds are."""
-        key = abstract_state().key
-        out = []
-        for i in range(len(parts)):
-            shape = jax.eval_shape(part_reset(i), key)
-            out.append(jax.tree.map(lambda x, s: jax.ShapeDtypeStruct(x.shape, x.dtype, sharding=s),
-                                    shape, _batch_shardings(shape, mesh)))
-        return key, out
+        """Each part's raw reset pool, abstract, placed as the env state's worlds are (shape-only
+        traces of the parts' resets, made once)."""
+        if "pools" not in lazy:
+            key = abstract_state().key
+            out = []
+            for i in range(len(parts)):
+                shape = jax.eval_shape(part_reset(i), key)
+                out.append(jax.tree.map(
+                    lambda x, s: jax.ShapeDtypeStruct(x.shape, x.dtype, sharding=s),
+                    shape, _batch_shardings(shape, mesh)))
+            lazy["pools"] = (key, out)
+        return lazy["pools"]
 
     def jitted(name: str):
         """The in-process jitted programs, made on first use (they need the shardings)."""
@@ -1056,6 +1060,7 @@ def make_train_fns(
         def after_traces(programs):
             remote_resets[:] = [programs["reset", i] for i in range(len(parts))]
             lazy.pop("abstract", None)  # now made from the workers' resets
+            lazy.pop("pools", None)
             return {"update": lower_update(abstract_state(), [
                 programs["rollout", i].out_shapes for i in range(len(parts))])}
 
