@@ -19,11 +19,12 @@
 #            cap, then physics_ratio.py: train's throughput / pure physics       (T_TRAINPHYS=540)
 #   eval     bench_eval.py, multi_osc, 1000 episodes per scene of 100 steps              (T_EVAL=540; 250 s cold was too short)
 #   lift     sawyer_lift_osc training with --run.time-limit-s $LIFT_S (default 440)      (T_LIFT=560)
-#   multi    multi_osc training at 8196 worlds with --run.time-limit-s $MULTI_S (default 430),
-#            50-step episodes (session 19, H100: compile 226 s, 55 s an iteration of 32 steps, so
-#            one command holds about 3 iterations and one wave of episode ends), a metrics row
+#   multi    multi_osc training at 8196 worlds with --run.time-limit-s $MULTI_S (default
+#            T_MULTI - 120), 50-step episodes (session 21, H100: compile 101 s with the train
+#            stage's cache, 44 s an iteration of 32 steps, 9 iterations in 470 s), a metrics row
 #            (success per robot x task) every iteration, then the final checkpoint and a
-#            240-episode evaluation; MULTI_ARGS adds overrides (not in the default set)  (T_MULTI=585)
+#            240-episode evaluation; the run's metrics.csv, config and eval_summary.json land in
+#            multi_run/; MULTI_ARGS adds overrides (not in the default set)  (T_MULTI=585)
 #   flags    diag_xla_flags.py: XLA flag variants vs compile time and speed (not in the default set) (T_FLAGS=570)
 #   fusion   diag_step_fusion.py: Jaco_Door's mjx.step with MJX's own elliptic-cone Hessian
 #            (stock) vs mjx_solver's (fused), at 16384/4096/1024 worlds (not in the default set)
@@ -111,10 +112,22 @@ for s in $STAGES; do
                  --run.eval-episodes 64 --run.log-every 5 --run.checkpoint-every 20 --ppo.num-envs 4096 \
                  --ppo.unroll-length 16 --ppo.num-timesteps 400000000 --ppo.lr-schedule constant \
                  --env.episode-length 200 ;;
-    multi)   run multi "${T_MULTI:-585}" $PY -m manimorph_jax.train --exp multi_osc --name gpu_suite \
-                 --run.out-dir "$OUT_DIR/runs" --run.tensorboard false --run.time-limit-s "${MULTI_S:-430}" \
+    multi)   # The run's directory stays on the machine (its checkpoints nest deeper than a device
+             # call returns); its metrics, config and evaluation are copied into multi_run/.
+             T_MULTI=${T_MULTI:-585}
+             MULTI_RUNS=${MULTI_RUNS:-$(mktemp -d /tmp/gpu_suite_runs.XXXX)}
+             run multi "$T_MULTI" $PY -m manimorph_jax.train --exp multi_osc --name gpu_suite \
+                 --run.out-dir "$MULTI_RUNS" --run.tensorboard false \
+                 --run.time-limit-s "${MULTI_S:-$((T_MULTI - 120))}" \
                  --run.log-every 1 --run.checkpoint-every 1000 --ppo.num-envs 8196 \
-                 --env.episode-length 50 ${MULTI_ARGS:-} ;;
+                 --env.episode-length 50 ${MULTI_ARGS:-}
+             if [ -z "${DRY:-}" ]; then
+                 mkdir -p "$OUT_DIR/multi_run"
+                 cp "$MULTI_RUNS"/multi_osc/gpu_suite/*.json "$MULTI_RUNS"/multi_osc/gpu_suite/*.csv \
+                     "$OUT_DIR/multi_run/" 2>/dev/null
+                 ls "$OUT_DIR/multi_run" | tr '\n' ' ' | sed 's/^/   multi_run: /' | tee -a "$OUT_DIR/suite.log"
+                 echo | tee -a "$OUT_DIR/suite.log"
+             fi ;;
     fusion)  run fusion "${T_FUSION:-500}" $PY benchmarks/diag_step_fusion.py --scene Jaco_Door \
                  ${FUSION_ARGS:---batches 16384 4096 1024 --variants stock fused --check-steps 2 --repeats 3} \
                  --out "$OUT_DIR/step_fusion.json" ;;

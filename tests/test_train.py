@@ -11,6 +11,7 @@ import dataclasses
 import json
 import shutil
 import sys
+import time
 from pathlib import Path
 
 import jax
@@ -279,6 +280,16 @@ def test_time_limit_checkpoints_and_evaluates(tmp_path, smoke_run, capsys):
     assert train._EVAL_COMPILED[key].done() and train._EVAL_COMPILED[key].exception() is None
     with pytest.raises(ConfigError, match="time_limit_s must be positive"):
         config.apply_overrides(SMOKE, ["--run.time-limit-s", "0"])
+
+
+def test_time_limit_stops_before_an_iteration_that_would_pass_it():
+    """The limit is a bound: another iteration as long as the last one must still fit (a GPU
+    command's limit, where the final checkpoint and evaluation come after the last iteration)."""
+    t_start = time.monotonic() - 100.0  # 100 s spent
+    assert not train._out_of_time(None, t_start, next_s=1e9)
+    assert not train._out_of_time(150.0, t_start, next_s=40.0)
+    assert train._out_of_time(150.0, t_start, next_s=60.0)
+    assert train._out_of_time(90.0, t_start)
 
 
 def test_missing_or_corrupt_checkpoint_is_one_line_error(tmp_path, smoke_run, capsys):

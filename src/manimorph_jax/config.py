@@ -227,8 +227,10 @@ class RunConfig:
       stop_after: stop after this many iterations of this invocation (None: run to the end);
         the run can be continued with --resume, as after a preemption.
       time_limit_s: wall-clock budget of this invocation in seconds, counted from the start of
-        training (compilation included; None: no limit). When an iteration ends past it, the
-        run checkpoints, runs its final evaluation and stops; --resume continues it.
+        training (compilation included; None: no limit). When another iteration, as long as
+        the last one, would end past it (or one already has), the run checkpoints, runs its
+        final evaluation and stops; --resume continues it. Each invocation runs at least one
+        iteration.
       trace_workers: processes that trace the MJX groups' training programs in parallel
         (compile_procs; the same programs, compiled here). None: one per group, up to the
         CPUs less one, where there are >= 2 groups, >= 4 CPUs, one device and one process;

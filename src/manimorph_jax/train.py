@@ -422,14 +422,24 @@ def train(
         precompile_evaluate(trainer, cfg, state, workers)
     try:
         it = start
+        t_iter = time.monotonic()
         while it < stop:
             state, metrics = fns.iteration(state)
             it += 1
-            if _out_of_time(cfg.run.time_limit_s, t_start):
-                if not quiet:
-                    print(f"time limit {cfg.run.time_limit_s:g} s reached after iteration {it}; "
-                          f"checkpointing and evaluating", flush=True)
-                stop, timed_out = it, True
+            if cfg.run.time_limit_s is not None:
+                # The clock must see the device's work, not the host running ahead of it.
+                jax.block_until_ready(state.iteration)
+                now = time.monotonic()
+                last_s, t_iter = now - t_iter, now
+                if _out_of_time(cfg.run.time_limit_s, t_start, next_s=last_s):
+                    if not quiet:
+                        spent = now - t_start
+                        why = (f"reached after iteration {it}" if spent > cfg.run.time_limit_s else
+                               f"would pass in the next iteration ({last_s:.0f} s, at {spent:.0f} s "
+                               f"now); stopping after iteration {it}")
+                        print(f"time limit {cfg.run.time_limit_s:g} s {why}; checkpointing and "
+                              f"evaluating", flush=True)
+                    stop, timed_out = it, True
             if fns.trace_count() > 1 and not quiet and it == start + 2:
                 print(f"warning: the iteration was traced {fns.trace_count()} times (recompiled)",
                       file=sys.stderr, flush=True)
@@ -475,11 +485,12 @@ def cpu_note(cfg: ExperimentConfig) -> str:
             f"or smaller --ppo.num-envs / --ppo.unroll-length with --run.time-limit-s.")
 
 
-def _out_of_time(limit_s: float | None, t_start: float) -> bool:
-    """Whether this invocation's wall-clock budget is spent (process 0 decides for all)."""
+def _out_of_time(limit_s: float | None, t_start: float, next_s: float = 0.0) -> bool:
+    """Whether another `next_s` seconds (the last iteration's time) would end past this
+    invocation's wall-clock budget (process 0 decides for all)."""
     if limit_s is None:
         return False
-    over = time.monotonic() - t_start > limit_s
+    over = time.monotonic() - t_start + next_s > limit_s
     if jax.process_count() > 1:  # every process must stop after the same iteration
         from jax.experimental import multihost_utils
 
