@@ -42,7 +42,7 @@ from manimorph_jax import env as env_lib
 from manimorph_jax import logging_utils
 from manimorph_jax import multi_env as menv
 from manimorph_jax.layout import A_SLOT, N_MAX
-from manimorph_jax.mjx_solver import LS_LOOPS
+from manimorph_jax.mjx_solver import LS_LOOPS, NEWTON_LOOPS
 
 RESULTS = pathlib.Path(__file__).resolve().parent / "results"
 
@@ -60,7 +60,8 @@ def env_programs(me: menv.MultiEnv, steps: int, substeps: int, key,
         step with a random ctrl, no controller/obs/reward/reset: the bound for the env.
     """
     models = [g.env.mjx_model for g in me.groups]
-    step = ctl.step_fn(me.groups[0].env.cfg.stage_barriers, ls_loop=me.groups[0].env.cfg.ls_loop)
+    cfg0 = me.groups[0].env.cfg
+    step = ctl.step_fn(cfg0.stage_barriers, ls_loop=cfg0.ls_loop, newton_loop=cfg0.newton_loop)
 
     def env_rollout(state, key):
         def body(s, k):
@@ -102,7 +103,8 @@ def group_programs(group: str, batch: int, steps: int, substeps: int, iterations
                    seed: int, stage_barriers: bool = False,
                    max_contact_points: int | None = env_lib.CONTACT_CAP,
                    tolerance: float | None = env_lib.SOLVER_TOLERANCE,
-                   ls_loop: str = "scan", physics_only: bool = False) -> dict:
+                   ls_loop: str = "scan", physics_only: bool = False,
+                   newton_loop: str = "while") -> dict:
     """compile_procs builder: one group's programs ((name, group) keys, abstract arguments):
       reset(key) -> raw group state;
       env(raw, key) -> (raw, mean rewards): `steps` env steps, random actions drawn inside;
@@ -110,12 +112,12 @@ def group_programs(group: str, batch: int, steps: int, substeps: int, iterations
     physics_only: no env program."""
     cfg = env_lib.EnvConfig(control=group.split(":")[0], n_substeps=substeps,
                             solver_iterations=iterations, ls_iterations=ls_iterations,
-                            solver_tolerance=tolerance, ls_loop=ls_loop,
+                            solver_tolerance=tolerance, ls_loop=ls_loop, newton_loop=newton_loop,
                             stage_barriers=stage_barriers, max_contact_points=max_contact_points)
     me = menv.make_multi_env(group, batch, cfg)
     (g,) = me.groups
     m = g.env.mjx_model
-    step = ctl.step_fn(stage_barriers, ls_loop=ls_loop)
+    step = ctl.step_fn(stage_barriers, ls_loop=ls_loop, newton_loop=newton_loop)
 
     def env_rollout(state, key):
         def body(s, k):
@@ -156,7 +158,8 @@ def run_in_workers(args, groups: str) -> dict:
              "iterations": args.iterations, "ls_iterations": args.ls_iterations,
              "seed": args.seed, "stage_barriers": args.stage_barriers,
              "max_contact_points": args.max_contact_points, "tolerance": args.tolerance,
-             "ls_loop": args.ls_loop, "physics_only": args.physics_only}
+             "ls_loop": args.ls_loop, "physics_only": args.physics_only,
+             "newton_loop": args.newton_loop}
             for n, s in zip(names, specs)]
     print(f"tracing {len(jobs)} groups in {args.workers} processes, compiling here", flush=True)
     k0, k1, k2 = jax.random.split(jax.random.PRNGKey(args.seed), 3)
@@ -285,6 +288,9 @@ def main(argv=None) -> int:
     p.add_argument("--ls-loop", choices=LS_LOOPS, default="scan",
                    help="the solver's line-search loop, env and physics baseline "
                         "(EnvConfig.ls_loop; default scan, MJX's)")
+    p.add_argument("--newton-loop", choices=NEWTON_LOOPS, default="while",
+                   help="the solver's Newton loop, env and physics baseline (EnvConfig.newton_loop; "
+                        "default while, MJX's; fixed: the cap's iterations, no host round trip)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--stage-barriers", action="store_true",
                    help="optimization barriers between the physics stages, in the env's substep "
@@ -307,6 +313,10 @@ def main(argv=None) -> int:
                         "ended (the per-group figures taken during compiles share the host)")
     args = p.parse_args(argv)
     groups = args.groups or f"multi_{args.control}"
+    try:
+        menv.groups_for(groups, args.batch)
+    except ValueError as e:
+        p.error(str(e))
     if args.workers is None:
         from manimorph_jax import compile_procs
 
@@ -320,7 +330,7 @@ def main(argv=None) -> int:
     cfg = env_lib.EnvConfig(control=args.control, n_substeps=args.substeps,
                             solver_iterations=args.iterations, ls_iterations=args.ls_iterations,
                             solver_tolerance=args.tolerance, ls_loop=args.ls_loop,
-                            stage_barriers=args.stage_barriers,
+                            newton_loop=args.newton_loop, stage_barriers=args.stage_barriers,
                             max_contact_points=args.max_contact_points)
     t = time.perf_counter()
     me = menv.make_multi_env(groups, args.batch, cfg)
@@ -363,6 +373,7 @@ def _report(args, groups, describe, batch, t_build, env_res, phys, extra) -> int
         "groups": describe, "group_set": groups, "batch": batch, "steps": args.steps,
         "substeps": args.substeps, "iterations": args.iterations,
         "ls_iterations": args.ls_iterations, "tolerance": args.tolerance, "ls_loop": args.ls_loop,
+        "newton_loop": args.newton_loop,
         "stage_barriers": args.stage_barriers, "max_contact_points": args.max_contact_points, "device": f"{dev.platform}:{getattr(dev, 'device_kind', '')}",
         "machine": logging_utils.machine_id(),
         "jax": jax.__version__, "python": platform.python_version(), "build_s": t_build,

@@ -45,12 +45,13 @@ class BenchConfig:
     max_contact_points: int | None = None  # scenes.with_contact_cap
     stock_solver: bool = False  # MJX's own elliptic-cone Hessian (mjx_solver.stock_step)
     ls_loop: str = "scan"  # the line search's loop (mjx_solver.linesearch_loop)
+    newton_loop: str = "while"  # the Newton loop (mjx_solver.newton_loop)
     max_run_s: float = 20.0  # a slower warm-up rollout is the measurement (time_mjx)
 
 
 def _parse(argv) -> BenchConfig:
     from manimorph_jax import env as env_lib  # jax is imported, its backends not yet started
-    from manimorph_jax.mjx_solver import LS_LOOPS
+    from manimorph_jax.mjx_solver import LS_LOOPS, NEWTON_LOOPS
 
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--scenes", nargs="+", default=[], help="scene names (default: all)")
@@ -86,6 +87,9 @@ def _parse(argv) -> BenchConfig:
     p.add_argument("--ls-loop", choices=LS_LOOPS, default="scan",
                    help="the solver's line-search loop: MJX's scan (default) or a while_loop "
                         "(EnvConfig.ls_loop)")
+    p.add_argument("--newton-loop", choices=NEWTON_LOOPS, default="while",
+                   help="the solver's Newton loop: MJX's while_loop (default) or its cap's "
+                        "iterations in a static-length loop (EnvConfig.newton_loop)")
     p.add_argument("--max-run-s", type=float, default=20.0,
                    help="a warm-up rollout slower than this is the measurement (no second run)")
     a = p.parse_args(argv)
@@ -97,16 +101,17 @@ def _parse(argv) -> BenchConfig:
         p.error(f"--workers must be >= 0, got {workers}")
     if a.stock_solver and a.stage_barriers:
         p.error("--stock-solver and --stage-barriers: choose one")
-    if a.ls_loop != "scan" and (a.stock_solver or a.stage_barriers):
-        p.error("--ls-loop while goes with the plain step only (no --stock-solver or "
-                "--stage-barriers)")
+    if (a.ls_loop != "scan" or a.newton_loop != "while") and (a.stock_solver or a.stage_barriers):
+        p.error("--ls-loop while and --newton-loop fixed go with the plain step only (no "
+                "--stock-solver or --stage-barriers)")
     return BenchConfig(scenes=tuple(a.scenes), batches=tuple(a.batches), steps=a.steps,
                        c_steps=a.c_steps, out=a.out, seed=a.seed, iterations=a.iterations,
                        ls_iterations=a.ls_iterations, tolerance=a.tolerance,
                        compile_threads=a.compile_threads,
                        workers=workers, stage_barriers=a.stage_barriers,
                        max_contact_points=a.max_contact_points, max_run_s=a.max_run_s,
-                       stock_solver=a.stock_solver, ls_loop=a.ls_loop)
+                       stock_solver=a.stock_solver, ls_loop=a.ls_loop,
+                       newton_loop=a.newton_loop)
 
 
 def _scene(name: str):
@@ -139,7 +144,8 @@ def bench_c(scene, steps: int) -> float:
 def mjx_programs(scene, batch: int, steps: int, seed: int, iterations: int | None = None,
                  ls_iterations: int | None = None, stage_barriers: bool = False,
                  max_contact_points: int | None = None, stock_solver: bool = False,
-                 tolerance: float | None = None, ls_loop: str = "scan"):
+                 tolerance: float | None = None, ls_loop: str = "scan",
+                 newton_loop: str = "while"):
     """Jitted init(key) -> data and rollout(data) -> data for `batch` worlds, with their
     arguments: ((init, (key,)), (rollout, (abstract data,))).
 
@@ -155,7 +161,7 @@ def mjx_programs(scene, batch: int, steps: int, seed: int, iterations: int | Non
     from manimorph_jax.env import with_solver_caps
     from manimorph_jax.scenes import with_contact_cap
 
-    step = step_fn(stage_barriers, stock_solver, ls_loop)
+    step = step_fn(stage_barriers, stock_solver, ls_loop, newton_loop)
     scene = with_contact_cap(scene, max_contact_points)
     m, sp = scene.mj_model, scene.spec
     mx = with_solver_caps(scene.mjx_model, iterations, ls_iterations, tolerance)
@@ -194,13 +200,13 @@ def scene_programs(scene: str, batches: list[int], steps: int, seed: int,
                    iterations: int | None, ls_iterations: int | None,
                    stage_barriers: bool = False, max_contact_points: int | None = None,
                    stock_solver: bool = False, tolerance: float | None = None,
-                   ls_loop: str = "scan") -> dict:
+                   ls_loop: str = "scan", newton_loop: str = "while") -> dict:
     """Builder for compile_procs: {(scene, batch, "init" | "run"): (jitted, args)}."""
     obj, out = _scene(scene), {}
     for b in batches:
         out[scene, b, "init"], out[scene, b, "run"] = mjx_programs(
             obj, b, steps, seed, iterations, ls_iterations, stage_barriers, max_contact_points,
-            stock_solver, tolerance, ls_loop)
+            stock_solver, tolerance, ls_loop, newton_loop)
     return out
 
 
@@ -285,7 +291,7 @@ def main(argv: list[str] | None = None) -> int:
             "ls_iterations": cfg.ls_iterations, "tolerance": cfg.tolerance,
             "stage_barriers": cfg.stage_barriers,
             "max_contact_points": cfg.max_contact_points, "stock_solver": cfg.stock_solver,
-            "ls_loop": cfg.ls_loop, "command": " ".join([sys.executable] + sys.argv)}
+            "ls_loop": cfg.ls_loop, "newton_loop": cfg.newton_loop, "command": " ".join([sys.executable] + sys.argv)}
     rows = []
     scene_objs = {name: _scene(name) for name in names}
     for name, scene in scene_objs.items():  # C MuJoCo first: the compile threads would slow it
@@ -325,7 +331,8 @@ def main(argv: list[str] | None = None) -> int:
                  "iterations": cfg.iterations, "ls_iterations": cfg.ls_iterations,
                  "tolerance": cfg.tolerance, "stage_barriers": cfg.stage_barriers,
                  "max_contact_points": cfg.max_contact_points,
-                 "stock_solver": cfg.stock_solver, "ls_loop": cfg.ls_loop} for n in names]
+                 "stock_solver": cfg.stock_solver, "ls_loop": cfg.ls_loop,
+                 "newton_loop": cfg.newton_loop} for n in names]
         compile_s: dict = {}
         print(f"tracing and compiling {len(jobs)} scenes in {cfg.workers} processes",
               file=sys.stderr, flush=True)
@@ -348,7 +355,7 @@ def main(argv: list[str] | None = None) -> int:
                 progs = mjx_programs(scene, b, cfg.steps, cfg.seed, cfg.iterations,
                                      cfg.ls_iterations, cfg.stage_barriers,
                                      cfg.max_contact_points, cfg.stock_solver, cfg.tolerance,
-                                     cfg.ls_loop)
+                                     cfg.ls_loop, cfg.newton_loop)
                 for part, (fn, args) in zip(("init", "run"), progs):
                     lowered[name, b, part] = fn.lower(*args)
         meta["lower_s"] = time.perf_counter() - t

@@ -14,7 +14,8 @@
 #   physref  bench_env.py --physics-only: the env stage's physics bound alone (the 12 groups' scenes at
 #            683 worlds, random ctrl), then physics_ratio.py for a train stage in OUTDIR: the training
 #            ratio's baseline on the same machine in about half the env stage's time (not in the
-#            default set)                                                          (T_PHYSREF=360)
+#            default set; PHYSREF_TAG=_x writes physref_x.* and skips the ratio, for variants
+#            through ENV_ARGS, e.g. "--newton-loop fixed")                         (T_PHYSREF=360)
 #   trainphys bench_physics.py on the 12 scenes at 683 worlds (a group's share), the envs' contact
 #            cap, then physics_ratio.py: train's throughput / pure physics       (T_TRAINPHYS=540)
 #   eval     bench_eval.py, multi_osc, 1000 episodes per scene of 100 steps              (T_EVAL=540; 250 s cold was too short)
@@ -96,9 +97,9 @@ for s in $STAGES; do
     train)   run "train${TRAIN_TAG:-}" "${T_TRAIN:-540}" $PY benchmarks/bench_train.py --exp multi_osc --num-envs 8196 \
                  --iterations 1 ${TRAIN_ARGS:-} --out "$OUT_DIR/bench_train${TRAIN_TAG:-}"
              train_ratios "${TRAIN_TAG:-}" ;;
-    physref) run physref "${T_PHYSREF:-360}" $PY benchmarks/bench_env.py --batch 8196 --steps 20 --physics-only \
-                 ${ENV_ARGS:-} --out "$OUT_DIR/physref"
-             train_ratios "${TRAIN_TAG:-}" ;;
+    physref) run "physref${PHYSREF_TAG:-}" "${T_PHYSREF:-360}" $PY benchmarks/bench_env.py --batch 8196 --steps 20 \
+                 --physics-only ${ENV_ARGS:-} --out "$OUT_DIR/physref${PHYSREF_TAG:-}"
+             [ -z "${PHYSREF_TAG:-}" ] && train_ratios "${TRAIN_TAG:-}" ;;
     trainphys) run trainphys "${T_TRAINPHYS:-540}" $PY benchmarks/bench_physics.py --batches 683 --steps 25 \
                  --compile-threads 16 --max-contact-points 32 --c-steps 200 --out "$OUT_DIR/physics_groups" \
                  --scenes Jaco_Lift Jaco_Door Jaco_Wipe IIWA_Lift IIWA_Door IIWA_Wipe \

@@ -467,8 +467,8 @@ def test_joint_velocity_trajectory_matches_robosuite():
 
 
 def test_ls_loop_reaches_the_env_step(monkeypatch):
-    """EnvConfig.ls_loop "while": the env's substeps call the solver with it (that
-    mjx_solver.solve then traces a while_loop is tests/test_physics_options.py's)."""
+    """EnvConfig.ls_loop "while" and .newton_loop "fixed": the env's substeps call the solver
+    with them (that mjx_solver.solve then traces its loops so is tests/test_physics_options.py's)."""
     from manimorph_jax import mjx_solver
 
     # The toy arm has no constraint rows (MJX then skips the solver); limited fingers add some.
@@ -477,9 +477,17 @@ def test_ls_loop_reaches_the_env_step(monkeypatch):
     spec = ctl.ArmSpec.from_mj_model(m, "toy", gripper_type="RethinkGripper", init_qpos=INIT)
     scene = ToyScene(m, mjx.put_model(m), spec)
     seen, solve = [], mjx_solver.solve
-    monkeypatch.setattr(mjx_solver, "solve", lambda m, d, ls_loop="scan": seen.append(ls_loop) or solve(m, d, ls_loop))
+    monkeypatch.setattr(mjx_solver, "solve", lambda m, d, ls_loop="scan", newton="while": (
+        seen.append((ls_loop, newton)) or solve(m, d, ls_loop, newton)))
+    act = jax.ShapeDtypeStruct((N_MAX, A_SLOT), jnp.float32)
     e = env_lib.Env(scene, ReachTask(scene), env_lib.EnvConfig(ls_loop="while", n_substeps=1))
     s = jax.eval_shape(e.reset, jax.random.PRNGKey(0))  # shapes only: nothing runs
-    jaxpr = str(jax.make_jaxpr(e.step)(s, jax.ShapeDtypeStruct((N_MAX, A_SLOT), jnp.float32)))
-    assert seen == ["while"], seen
+    jaxpr = str(jax.make_jaxpr(e.step)(s, act))
+    assert seen == [("while", "while")], seen
     assert "while[" in jaxpr
+    # EnvConfig.newton_loop "fixed" likewise (with the scan line search: no while_loop left).
+    seen.clear()
+    e = env_lib.Env(scene, ReachTask(scene), env_lib.EnvConfig(newton_loop="fixed", n_substeps=1))
+    jaxpr = str(jax.make_jaxpr(e.step)(s, act))
+    assert seen == [("scan", "fixed")], seen
+    assert "while[" not in jaxpr

@@ -222,7 +222,7 @@ def test_while_loop_line_search_is_the_same_arithmetic(worlds, reference):
             pass
     with pytest.raises(ValueError, match="unknown ls_loop 'for'; valid: scan, while"):
         env_lib.EnvConfig(ls_loop="for")
-    with pytest.raises(ValueError, match="goes with the plain step only"):
+    with pytest.raises(ValueError, match="go with the plain step only"):
         controllers.step_fn(True, ls_loop="while")
     with pytest.raises(ValueError, match="ls_loop 'while' and stage_barriers: choose one"):
         env_lib.EnvConfig(ls_loop="while", stage_barriers=True)
@@ -230,3 +230,40 @@ def test_while_loop_line_search_is_the_same_arithmetic(worlds, reference):
     assert cfg.env.ls_loop == "while"
     with pytest.raises(config.ConfigError, match="unknown env.ls_loop 'for'; valid choices: scan, while"):
         config.apply_overrides(config.get_experiment("multi_osc"), ["--env.ls-loop", "for"])
+
+
+def test_fixed_newton_loop_gives_the_while_loops_states(worlds, reference):
+    """EnvConfig.newton_loop "fixed" (mjx_solver.newton_loop): MJX's Newton while_loop traced as
+    the cap's iterations of a static-length loop, converged worlds left as they are, gives the
+    while_loop's states after 10 vmapped steps, and the step then holds no while_loop (its loops
+    all have a static length: nothing for a GPU to read back to the host per iteration)."""
+    from manimorph_jax import env as env_lib
+    from manimorph_jax import mjx_solver
+
+    mx, d = worlds
+    capped = env_lib.with_solver_caps(mx, 8, 8, env_lib.SOLVER_TOLERANCE)
+    want = _run(mjx.step, capped, d)
+    step = controllers.step_fn(False, newton_loop="fixed")
+    out = _run(step, capped, d)
+    for a, b in ((out.qpos, want.qpos), (out.qvel, want.qvel), (out.qacc, want.qacc)):
+        np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=0, atol=1e-6)
+    one = jax.tree_util.tree_map(lambda x: x[0], d)
+    plain, fixed = (str(jax.make_jaxpr(f)(capped, one)) for f in (mjx.step, step))
+    assert "while[" in plain and "while[" not in fixed, (plain.count("while["), fixed.count("while["))
+    # Both loop choices at once, and the Newton loop back as it was after the block.
+    both = controllers.step_fn(False, ls_loop="while", newton_loop="fixed")
+    assert str(jax.make_jaxpr(both)(capped, one)).count("while[") == plain.count("while[")
+    assert mjx_solver._mjx_solver.jax is jax
+    with pytest.raises(ValueError, match="unknown Newton loop 'for'; valid: while, fixed"):
+        with mjx_solver.newton_loop("for", 8):
+            pass
+    with pytest.raises(ValueError, match="unknown newton_loop 'for'; valid: while, fixed"):
+        env_lib.EnvConfig(newton_loop="for")
+    with pytest.raises(ValueError, match="go with the plain step only"):
+        controllers.step_fn(False, stock_solver=True, newton_loop="fixed")
+    with pytest.raises(ValueError, match="newton_loop 'fixed' and stage_barriers: choose one"):
+        env_lib.EnvConfig(newton_loop="fixed", stage_barriers=True)
+    cfg = config.apply_overrides(config.get_experiment("multi_osc"), ["--env.newton-loop", "fixed"])
+    assert cfg.env.newton_loop == "fixed"
+    with pytest.raises(config.ConfigError, match="unknown env.newton_loop 'for'; valid choices: while, fixed"):
+        config.apply_overrides(config.get_experiment("multi_osc"), ["--env.newton-loop", "for"])

@@ -77,6 +77,8 @@ class EnvConfig:
         manimorph_jax.env.SOLVER_TOLERANCE; none: the scenes' exported 1e-8).
       ls_loop: the solver's line-search loop, "scan" (MJX's, default) or "while"
         (manimorph_jax.env.EnvConfig.ls_loop).
+      newton_loop: the solver's Newton loop, "while" (MJX's, default) or "fixed" (its cap's
+        iterations in a static-length loop; manimorph_jax.env.EnvConfig.newton_loop).
       stage_barriers: optimization barriers between the physics stages of each substep
         (manimorph_jax.env.EnvConfig.stage_barriers; off by default).
       max_contact_points: MJX's contact cap per world (default 32, manimorph_jax.env.CONTACT_CAP;
@@ -91,6 +93,7 @@ class EnvConfig:
     ls_iterations: int | None = 8
     solver_tolerance: float | None = 1e-6  # = manimorph_jax.env.SOLVER_TOLERANCE
     ls_loop: str = "scan"  # one of manimorph_jax.mjx_solver.LS_LOOPS (config stays jax-free)
+    newton_loop: str = "while"  # one of manimorph_jax.mjx_solver.NEWTON_LOOPS
     stage_barriers: bool = False
     max_contact_points: int | None = 32  # = manimorph_jax.env.CONTACT_CAP
 
@@ -113,6 +116,11 @@ class EnvConfig:
             raise ConfigError(f"unknown env.ls_loop {self.ls_loop!r}; valid choices: scan, while")
         if self.ls_loop != "scan" and self.stage_barriers:
             raise ConfigError("env.ls_loop while and env.stage_barriers: choose one")
+        if self.newton_loop not in ("while", "fixed"):
+            raise ConfigError(f"unknown env.newton_loop {self.newton_loop!r}; valid choices: "
+                              f"while, fixed")
+        if self.newton_loop != "while" and self.stage_barriers:
+            raise ConfigError("env.newton_loop fixed and env.stage_barriers: choose one")
 
 
 @dataclasses.dataclass(frozen=True, kw_only=True)

@@ -583,6 +583,7 @@ def physics_substep(
     first: jax.Array,
     barriers: bool = False,
     ls_loop: str = "scan",
+    newton_loop: str = "while",
 ) -> tuple[mjx.Data, ControllerState]:
     """One 2 ms physics substep with the controller in the loop (robosuite's step1/control/step2).
 
@@ -596,6 +597,8 @@ def physics_substep(
         across them (see `staged_step`). Same arithmetic; only rounding may differ.
       ls_loop: the solver's line-search loop, "scan" (MJX's) or "while"
         (mjx_solver.linesearch_loop; the same arithmetic).
+      newton_loop: the solver's Newton loop, "while" (MJX's) or "fixed" (its iteration cap's
+        steps of a static-length loop: mjx_solver.newton_loop; the same values).
     """
     if m.opt.integrator != mujoco.mjtIntegrator.mjINT_EULER:
         raise ValueError("physics_substep implements robosuite's Euler integrator only")
@@ -609,7 +612,7 @@ def physics_substep(
     ctrl, cs = compute_ctrl(control, m, spec, s, cs, d.ctrl)
     d = d.replace(ctrl=ctrl)
     d, cs = cut((mjx.fwd_acceleration(m, mjx.fwd_actuation(m, d)), cs))
-    return _solve_and_integrate(m, d, cut, ls_loop), cs
+    return _solve_and_integrate(m, d, cut, ls_loop, newton_loop), cs
 
 
 def _cut(barriers: bool) -> Callable[[Any], Any]:
@@ -624,12 +627,12 @@ def _position_and_velocity(m: mjx.Model, d: mjx.Data, cut: Callable[[Any], Any])
 
 
 def _solve_and_integrate(m: mjx.Model, d: mjx.Data, cut: Callable[[Any], Any],
-                         ls_loop: str = "scan") -> mjx.Data:
+                         ls_loop: str = "scan", newton_loop: str = "while") -> mjx.Data:
     """The end of mjx.step after fwd_acceleration: the constraint solver, then Euler."""
     if d._impl.efc_J.size == 0:  # no constraint rows: MJX's forward skips the solver too
         d = d.replace(qacc=d.qacc_smooth)
     else:
-        d = cut(mjx_solver.solve(m, d, ls_loop))
+        d = cut(mjx_solver.solve(m, d, ls_loop, newton_loop))
     return mjx.euler(m, mjx.sensor_acc(m, d))
 
 
@@ -650,20 +653,21 @@ def staged_step(m: mjx.Model, d: mjx.Data, barriers: bool = True) -> mjx.Data:
     return _solve_and_integrate(m, d, cut)
 
 
-def step_fn(stage_barriers: bool, stock_solver: bool = False, ls_loop: str = "scan"
-            ) -> Callable[[mjx.Model, mjx.Data], mjx.Data]:
+def step_fn(stage_barriers: bool, stock_solver: bool = False, ls_loop: str = "scan",
+            newton_loop: str = "while") -> Callable[[mjx.Model, mjx.Data], mjx.Data]:
     """The physics step without a controller: `staged_step` with stage barriers, else mjx.step
     (the benchmarks' baseline for `EnvConfig.stage_barriers`); `stock_solver`: mjx.step with
     MJX's own elliptic-cone Hessian (mjx_solver.stock_step, the baseline of mjx_solver);
-    `ls_loop`: the line search's loop (EnvConfig.ls_loop, mjx_solver.linesearch_loop)."""
+    `ls_loop`, `newton_loop`: the solver's loops (EnvConfig.ls_loop and .newton_loop,
+    mjx_solver.linesearch_loop and .newton_loop)."""
     if stock_solver or stage_barriers:
         if stock_solver and stage_barriers:
             raise ValueError("stage_barriers and stock_solver: choose one")
-        if ls_loop != "scan":
-            raise ValueError("ls_loop 'while' goes with the plain step only (no stage barriers, "
-                             "not the stock solver)")
+        if ls_loop != "scan" or newton_loop != "while":
+            raise ValueError("ls_loop 'while' and newton_loop 'fixed' go with the plain step only "
+                             "(no stage barriers, not the stock solver)")
         return mjx_solver.stock_step if stock_solver else staged_step
-    return mjx_solver.step_with_ls_loop(ls_loop)
+    return mjx_solver.step_with_ls_loop(ls_loop, newton_loop)
 
 
 def control_step(
@@ -677,13 +681,14 @@ def control_step(
     n_substeps: int = 25,
     barriers: bool = False,
     ls_loop: str = "scan",
+    newton_loop: str = "while",
 ) -> tuple[mjx.Data, ControllerState]:
     """One 20 Hz env step: n_substeps physics substeps, the goal set on the first only
-    (`barriers`, `ls_loop`: see physics_substep)."""
+    (`barriers`, `ls_loop`, `newton_loop`: see physics_substep)."""
 
     def body(i, carry):
         d, cs = carry
         return physics_substep(control, m, spec, d, cs, arm_action, grip_action, i == 0,
-                               barriers, ls_loop)
+                               barriers, ls_loop, newton_loop)
 
     return jax.lax.fori_loop(0, n_substeps, body, (d, cs))

@@ -33,7 +33,7 @@ from mujoco import mjx
 from manimorph_jax import controllers as ctl
 from manimorph_jax import graph as graph_lib
 from manimorph_jax.layout import A_SLOT, GRIPPER_SLOT, JOINT_SLOT, N_MAX, ROBOTS, TASKS, Obs
-from manimorph_jax.mjx_solver import LS_LOOPS
+from manimorph_jax.mjx_solver import LS_LOOPS, NEWTON_LOOPS
 
 SOLVER_CAPS = (8, 8)
 """Default (Newton, line-search) iteration caps of the constraint solver in the envs.
@@ -103,6 +103,10 @@ class EnvConfig:
       ls_loop: the solver's line-search loop: "scan" (MJX's, the default: under vmap every
         line-search step runs for every world) or "while" (a while_loop, the batch's largest
         count of steps; the same arithmetic: mjx_solver.linesearch_loop).
+      newton_loop: the solver's Newton loop: "while" (MJX's while_loop, the default: it stops
+        when the batch's slowest world has converged) or "fixed" (solver_iterations steps of a
+        static-length loop, converged worlds left as they are: the same values, and on a GPU no
+        condition read back to the host per iteration: mjx_solver.newton_loop).
       stage_barriers: optimization barriers between the physics stages of every substep
         (controllers.physics_substep), so that XLA fuses no kernel across them. Off by default;
         on the H200 the fused vmapped mjx.step of the Door scenes ran 10-50x slower than its
@@ -123,6 +127,7 @@ class EnvConfig:
     ls_iterations: int | None = SOLVER_CAPS[1]
     solver_tolerance: float | None = SOLVER_TOLERANCE
     ls_loop: str = "scan"
+    newton_loop: str = "while"
     stage_barriers: bool = False
     max_contact_points: int | None = CONTACT_CAP
 
@@ -143,6 +148,11 @@ class EnvConfig:
             raise ValueError(f"unknown ls_loop {self.ls_loop!r}; valid: {', '.join(LS_LOOPS)}")
         if self.ls_loop != "scan" and self.stage_barriers:
             raise ValueError("ls_loop 'while' and stage_barriers: choose one")
+        if self.newton_loop not in NEWTON_LOOPS:
+            raise ValueError(f"unknown newton_loop {self.newton_loop!r}; valid: "
+                             f"{', '.join(NEWTON_LOOPS)}")
+        if self.newton_loop != "while" and self.stage_barriers:
+            raise ValueError("newton_loop 'fixed' and stage_barriers: choose one")
 
 
 @flax.struct.dataclass
@@ -362,7 +372,7 @@ class Env:
         arm_a, grip_a = self.split_action(jnp.asarray(action, state.data.qpos.dtype))
         d, cs = ctl.control_step(self.cfg.control, m, self.arm, state.data, state.info["ctrl"],
                                  arm_a, grip_a, self.cfg.n_substeps, self.cfg.stage_barriers,
-                                 self.cfg.ls_loop)
+                                 self.cfg.ls_loop, self.cfg.newton_loop)
         tstate = self.task.after_step(m, d, state.info["tstate"])
         terms = self.task.reward_terms(m, d, tstate)
         reward = jnp.asarray(self.task.reward(terms), jnp.float32)

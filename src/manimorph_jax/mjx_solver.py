@@ -37,6 +37,14 @@ a 16384-world batch is estimated at 0.61-0.65x the scan's line-search steps
 (benchmarks/diag_solver_iters.py, BENCHMARKS.md session 16); at MuJoCo's 1e-8 it saved nothing
 (session 11). Off by default until a GPU measures it.
 
+`newton_loop("fixed", n)` (EnvConfig.newton_loop, the benchmarks' `--newton-loop`) traces MJX's
+Newton loop as n steps of a static-length loop in which converged worlds stay as they are,
+instead of its `while_loop`: the same values (bit for bit on the 2-core CPU, tests), every
+world doing the cap's n iterations' work. What it is for: on a GPU, XLA runs a while_loop by
+reading its condition back to the host after every iteration, while a loop of known trip count
+runs without that round trip; with "fixed" (and the default "scan" line search) a rollout holds
+no loop that waits on the host. Off by default until a GPU measures it.
+
 This uses MJX's private solver module (`Context`, `_update_gradient`, `support.full_m`), so it
 is tied to the pinned mujoco-mjx (pyproject: >= 3.17.0, < 3.18); tests/test_mjx_solver.py
 checks it against MJX's own function and fails if the solver's internals change.
@@ -122,21 +130,82 @@ def linesearch_loop(kind: str = "scan") -> Iterator[None]:
         _mjx_solver._while_loop_scan = before
 
 
-def solve(m, d, ls_loop: str = "scan"):
-    """mjx.solve with the line search traced as `ls_loop` (see linesearch_loop)."""
-    with linesearch_loop(ls_loop):
+NEWTON_LOOPS = ("while", "fixed")
+
+
+def fixed_while_loop(iterations: int):
+    """A stand-in for `jax.lax.while_loop` that runs `iterations` times and leaves the carry as
+    it is once `cond_fun` is false: the same values as the while_loop wherever `cond_fun`
+    turns false within `iterations` (MJX's Newton condition does, at `m.opt.iterations`). A
+    loop of static length (a scan) instead of one that stops on a value computed on the device."""
+
+    def while_loop(cond_fun, body_fun, init_val):
+        def step(_, val):
+            go = cond_fun(val)
+            return jax.tree.map(lambda new, old: jnp.where(go, new, old), body_fun(val), val)
+
+        return jax.lax.fori_loop(0, iterations, step, init_val)
+
+    return while_loop
+
+
+class _Namespace:
+    """A module seen through `overrides` (attribute lookups not overridden go to `module`)."""
+
+    def __init__(self, module, **overrides):
+        self._module = module
+        self.__dict__.update(overrides)
+
+    def __getattr__(self, name):
+        return getattr(self._module, name)
+
+
+@contextlib.contextmanager
+def newton_loop(kind: str = "while", iterations: int | None = None) -> Iterator[None]:
+    """Trace MJX's Newton loop inside the block as it is ("while": `jax.lax.while_loop`, which
+    stops once every world of the batch has converged, on a value the host reads back from the
+    device each iteration on a GPU) or as `iterations` steps of a static-length loop ("fixed":
+    fixed_while_loop; worlds that have converged stay as they are, so the result is the same).
+    Only the solver module's own `jax.lax.while_loop` is replaced (its one use is that loop)."""
+    if kind not in NEWTON_LOOPS:
+        raise ValueError(f"unknown Newton loop {kind!r}; valid: {', '.join(NEWTON_LOOPS)}")
+    if kind == "while":
+        yield
+        return
+    if iterations is None or iterations < 1:
+        raise ValueError(f"a fixed Newton loop needs iterations >= 1, got {iterations}")
+    before = _mjx_solver.jax
+    _mjx_solver.jax = _Namespace(jax, lax=_Namespace(jax.lax, while_loop=fixed_while_loop(iterations)))
+    try:
+        yield
+    finally:
+        _mjx_solver.jax = before
+
+
+def _check_loops(ls_loop: str, newton: str) -> None:
+    if ls_loop not in LS_LOOPS:
+        raise ValueError(f"unknown ls_loop {ls_loop!r}; valid: {', '.join(LS_LOOPS)}")
+    if newton not in NEWTON_LOOPS:
+        raise ValueError(f"unknown newton_loop {newton!r}; valid: {', '.join(NEWTON_LOOPS)}")
+
+
+def solve(m, d, ls_loop: str = "scan", newton: str = "while"):
+    """mjx.solve with the line search traced as `ls_loop` (see linesearch_loop) and the Newton
+    loop as `newton` (see newton_loop; "fixed" runs m.opt.iterations steps)."""
+    _check_loops(ls_loop, newton)
+    with linesearch_loop(ls_loop), newton_loop(newton, int(m.opt.iterations)):
         return mjx.solve(m, d)
 
 
-def step_with_ls_loop(ls_loop: str = "scan"):
-    """mjx.step with the line search traced as `ls_loop` (see linesearch_loop)."""
-    if ls_loop not in LS_LOOPS:
-        raise ValueError(f"unknown ls_loop {ls_loop!r}; valid: {', '.join(LS_LOOPS)}")
-    if ls_loop == "scan":
+def step_with_ls_loop(ls_loop: str = "scan", newton: str = "while"):
+    """mjx.step with the line search traced as `ls_loop` (see linesearch_loop) and the Newton
+    loop as `newton` (see newton_loop)."""
+    _check_loops(ls_loop, newton)
+    if ls_loop == "scan" and newton == "while":
         return mjx.step
 
     def step(m, d):
-        with linesearch_loop(ls_loop):
+        with linesearch_loop(ls_loop), newton_loop(newton, int(m.opt.iterations)):
             return mjx.step(m, d)
 
     return step

@@ -63,7 +63,8 @@ def make_env(cfg: ExperimentConfig, envs_per_group: int, *, only_group: int | No
     multi = multi_env.make_multi_env(specs, cfg=env_lib.EnvConfig(
         horizon=cfg.env.episode_length, solver_iterations=cfg.env.solver_iterations,
         ls_iterations=cfg.env.ls_iterations, solver_tolerance=cfg.env.solver_tolerance,
-        ls_loop=cfg.env.ls_loop, stage_barriers=cfg.env.stage_barriers,
+        ls_loop=cfg.env.ls_loop, newton_loop=cfg.env.newton_loop,
+        stage_barriers=cfg.env.stage_barriers,
         max_contact_points=cfg.env.max_contact_points),
         metric_names=metric_names)
     return MjxEnv(multi, reach_reward=cfg.env.reward == "reach",
