@@ -1,6 +1,7 @@
 """XLA flag variants vs compile time and speed of the env's physics program, and parallel compiles.
 
     python benchmarks/diag_xla_flags.py [--scene IIWA_Lift] [--batch 16384] [--out DIR]
+        [--newton-loops while fixed]
 
 Each variant runs in its own process (XLA reads its flags once, at backend start) and compiles
 the program the envs run per control step: a fori_loop of 25 vmapped mjx.step calls at the
@@ -9,7 +10,9 @@ and, for the variants marked `single`, at one world, where the time is launch la
 than work. The last stage compiles `--parallel` scenes at once in threads of one process (the
 XLA compiler releases the GIL), with the fastest variant's flags, to see whether separate
 programs compile concurrently. A variant that fails (an unknown flag aborts XLA) is reported
-and skipped. Results: DIR/xla_flags.json and a table on stdout.
+and skipped. `--newton-loops while fixed` runs each variant with MJX's Newton while_loop and
+with its static-length stand-in (EnvConfig.newton_loop; labels `<variant>+fixed`). Results:
+DIR/xla_flags.json and a table on stdout.
 """
 
 from __future__ import annotations
@@ -38,13 +41,14 @@ VARIANTS = {
 SUBSTEPS = 25
 
 
-def _program(scene: str, batch: int):
+def _program(scene: str, batch: int, newton_loop: str = "while"):
     """(jitted control-step program, its batched input) for `scene` at `batch` worlds."""
     import jax
     import jax.numpy as jnp
     from mujoco import mjx
 
     from manimorph_jax import scenes
+    from manimorph_jax.controllers import step_fn
     from manimorph_jax.env import SOLVER_CAPS, with_solver_caps
 
     robot, task = scene.split("_")
@@ -53,11 +57,12 @@ def _program(scene: str, batch: int):
     d = mjx.make_data(mx).replace(qpos=jnp.asarray(sc.spec.init_qpos))
     db = jax.tree.map(lambda x: jnp.broadcast_to(x, (batch,) + x.shape), d)
     arm, lo, hi = sc.spec.arm_dof_adr, *(jnp.asarray(x) for x in sc.spec.arm_ctrlrange.T)
+    step = step_fn(False, newton_loop=newton_loop)
 
     def control_step(d):  # gravity-compensating hold, as bench_physics
         def sub(i, d):
             tau = jnp.clip(d.qfrc_bias[arm], lo, hi)
-            return mjx.step(mx, d.replace(ctrl=d.ctrl.at[sc.spec.arm_actuator_ids].set(tau)))
+            return step(mx, d.replace(ctrl=d.ctrl.at[sc.spec.arm_actuator_ids].set(tau)))
         return jax.lax.fori_loop(0, SUBSTEPS, sub, d)
 
     return jax.jit(jax.vmap(control_step)), db
@@ -74,12 +79,13 @@ def _time(compiled, x, reps: int = 3) -> float:
     return (time.perf_counter() - t) / reps
 
 
-def child(scene: str, batch: int, single: bool) -> dict:
+def child(scene: str, batch: int, single: bool, newton_loop: str = "while") -> dict:
     import jax
 
-    res = {"device": str(jax.devices()[0].device_kind), "xla_flags": os.environ.get("XLA_FLAGS", "")}
+    res = {"device": str(jax.devices()[0].device_kind), "xla_flags": os.environ.get("XLA_FLAGS", ""),
+           "newton_loop": newton_loop}
     for b in ([1] if single else []) + [batch]:
-        fn, x = _program(scene, b)
+        fn, x = _program(scene, b, newton_loop)
         t = time.perf_counter()
         c = fn.lower(x).compile()
         res[f"compile_s_b{b}"] = time.perf_counter() - t
@@ -109,6 +115,9 @@ def main(argv=None) -> int:
     p.add_argument("--batch", type=int, default=16384)
     p.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=list(VARIANTS))
     p.add_argument("--parallel", nargs="*", default=["IIWA_Lift", "Sawyer_Lift", "Jaco_Door", "Kinova3_Wipe"])
+    p.add_argument("--newton-loops", nargs="+", default=["while"], choices=["while", "fixed"],
+                   help="run each variant with these Newton loops (EnvConfig.newton_loop)")
+    p.add_argument("--newton-loop", default="while", help=argparse.SUPPRESS)
     p.add_argument("--timeout", type=float, default=150.0, help="seconds per variant")
     p.add_argument("--out", default="benchmarks/results/xla_flags")
     p.add_argument("--child", default=None, help=argparse.SUPPRESS)
@@ -118,19 +127,21 @@ def main(argv=None) -> int:
 
         xla_env.configure()  # the CPU fusion flag where this jaxlib needs it (local runs)
         res = (child_parallel(args.parallel, args.batch) if args.child == "parallel"
-               else child(args.scene, args.batch, VARIANTS[args.child][1]))
+               else child(args.scene, args.batch, VARIANTS[args.child][1], args.newton_loop))
         print("RESULT " + json.dumps(res), flush=True)
         return 0
     out = pathlib.Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     results = {}
 
-    def run(name: str, flags: str) -> dict:
+    def run(name: str, flags: str, newton_loop: str = "while") -> dict:
         env = dict(os.environ, XLA_FLAGS=flags, PYTHONUNBUFFERED="1")
+        label = name if newton_loop == "while" else f"{name}+{newton_loop}"
         t = time.perf_counter()
         try:
             cp = subprocess.run([sys.executable, __file__, "--child", name, "--scene", args.scene,
-                                 "--batch", str(args.batch), "--parallel", *args.parallel],
+                                 "--batch", str(args.batch), "--newton-loop", newton_loop,
+                                 "--parallel", *args.parallel],
                                 env=env, capture_output=True, text=True, timeout=args.timeout)
             text = cp.stdout + cp.stderr
         except subprocess.TimeoutExpired as e:
@@ -139,17 +150,18 @@ def main(argv=None) -> int:
         lines = [ln for ln in text.splitlines() if ln.startswith("RESULT ")]
         r = json.loads(lines[-1][7:]) if lines else {"error": text.strip().splitlines()[-3:]}
         r["wall_s"] = time.perf_counter() - t
-        print(f"== {name} ({flags or 'no flags'}): {json.dumps(r)}", flush=True)
-        (out / f"{name}.log").write_text(text)
+        print(f"== {label} ({flags or 'no flags'}): {json.dumps(r)}", flush=True)
+        (out / f"{label}.log").write_text(text)
         return r
 
     for name in args.variants:
-        results[name] = run(name, VARIANTS[name][0])
+        for nl in args.newton_loops:
+            results[name if nl == "while" else f"{name}+{nl}"] = run(name, VARIANTS[name][0], nl)
     key = f"physics_steps_per_s_b{args.batch}"
     ok = {n: r for n, r in results.items() if key in r}
     if ok and args.parallel:
         best = max(ok, key=lambda n: ok[n][key])
-        results["parallel"] = run("parallel", VARIANTS[best][0])
+        results["parallel"] = run("parallel", VARIANTS[best.split("+")[0]][0])
         results["parallel"]["flags_of"] = best
     (out / "xla_flags.json").write_text(json.dumps(results, indent=2))
     print(f"{'variant':<24} {'compile s':>10} {'ms/ctrl step':>13} {'phys steps/s':>13} {'1-world ms':>11}")
