@@ -893,21 +893,23 @@ def make_train_fns(
         return learn(ts, env.join(states), jax.tree.map(cat(0), *episodes), traj, roll_metrics)
 
     remote_resets: list = []  # per-part reset programs from compile(remote=...)
+    jit_reset = jax.jit(env.reset)  # made once: every init of these fns reuses its compile
 
     def reset_env(k_env):
         # The parts' compiled reset programs where there are (the workers', or the reset pool's
         # here): `env.reset` of the same key, without compiling it once more.
         resets = remote_resets or compiled.get("resets")
         if not resets:
-            return jax.jit(env.reset)(k_env)
+            return jit_reset(k_env)
         keys = jax.random.split(k_env, len(resets))
         return env.from_groups([r(k) for r, k in zip(resets, keys)])
 
-    def init(key: jax.Array) -> TrainState:
-        k_env, k_net, k_train = jax.random.split(key, 3)
-        env_state = reset_env(k_env)
+    def assemble(env_state, k_net: jax.Array, k_train: jax.Array) -> TrainState:
+        """The TrainState around a reset env state: network init, optimiser, normaliser and
+        counters. One program (jitted("assemble"), compiled with the iteration's programs)
+        rather than a compile per eager op and leaf shape at every init."""
         sample_obs = jax.tree.map(lambda x: x[:1], env_state.obs)
-        params = jax.jit(nets.init)(k_net, sample_obs)
+        params = nets.init(k_net, sample_obs)
         normalizer = init_normalizer(env_state.obs.tokens.shape[-1], env_state.obs.tokens.shape[-2])
         ts = TrainState(
             params=params,
@@ -921,8 +923,17 @@ def make_train_fns(
         # Fresh, strongly typed buffers for every leaf: the env may return one array in two
         # places (obs and info["final_obs"] after reset), which a donating call rejects, and a
         # weakly typed leaf (e.g. from jnp.full) would come back strong and force a retrace.
-        ts = jax.tree.map(lambda x: jnp.array(x, dtype=x.dtype, copy=True), ts)
-        return jax.device_put(ts, state_shardings(ts))
+        return jax.tree.map(lambda x: jnp.array(x, dtype=x.dtype, copy=True), ts)
+
+    def init(key: jax.Array) -> TrainState:
+        k_env, k_net, k_train = jax.random.split(key, 3)
+        env_state = reset_env(k_env)
+        return (compiled.get("assemble") or jitted("assemble"))(env_state, k_net, k_train)
+
+    def abstract_init(key: jax.Array) -> TrainState:
+        """init's result for shapes only (eval_shape), without its jitted programs."""
+        k_env, k_net, k_train = jax.random.split(key, 3)
+        return assemble(reset_env(k_env), k_net, k_train)
 
     def state_shardings(ts: TrainState):
         shard = lambda tree: jax.tree.map(lambda _: replicated, tree)
@@ -943,7 +954,7 @@ def make_train_fns(
 
     def abstract_and_shardings():
         if "abstract" not in lazy:
-            lazy["abstract"] = jax.eval_shape(init, jax.random.PRNGKey(0))
+            lazy["abstract"] = jax.eval_shape(abstract_init, jax.random.PRNGKey(0))
             lazy["shardings"] = state_shardings(lazy["abstract"])
         return lazy["abstract"], lazy["shardings"]
 
@@ -991,6 +1002,8 @@ def make_train_fns(
             elif name == "update":
                 lazy[name] = jax.jit(update, out_shardings=(shardings, replicated),
                                      donate_argnums=donated)
+            elif name == "assemble":
+                lazy[name] = jax.jit(assemble, out_shardings=shardings)
             else:
                 lazy[name] = jax.jit(iteration, in_shardings=(shardings,),
                                      out_shardings=(shardings, replicated), donate_argnums=donated)
@@ -1034,13 +1047,15 @@ def make_train_fns(
             else:
                 lows = [r.lower(ts) for r in jitted("rollouts")]
             return {**{f"rollout{i}": low for i, low in enumerate(lows)}, **resets,
-                    "update": lower_update(ts, [low.out_info for low in lows])}
+                    "update": lower_update(ts, [low.out_info for low in lows]),
+                    **lower_assemble(ts)}
 
         def keep(done):
             compiled["rollouts"] = [done[f"rollout{i}"] for i in range(len(parts))]
             if pooled:
                 compiled["resets"] = [done[f"reset{i}"] for i in range(len(parts))]
             compiled["update"] = done["update"]
+            keep_assemble(done)
     else:
         def run_iteration(ts):
             return (compiled.get("iteration") or jitted("iteration"))(ts)
@@ -1050,8 +1065,25 @@ def make_train_fns(
             new, metrics = jax.block_until_ready(run_iteration(ts))
             return new, metrics, {"iteration_s": time.perf_counter() - t0}
 
-        lower_all = lambda: {"iteration": jitted("iteration").lower(abstract_state())}
-        keep = compiled.update
+        def lower_all():
+            ts = abstract_state()
+            return {"iteration": jitted("iteration").lower(ts), **lower_assemble(ts)}
+
+        def keep(done):
+            compiled["iteration"] = done["iteration"]
+            keep_assemble(done)
+
+    def lower_assemble(ts: TrainState) -> dict:
+        """init's assemble program, lowered to compile with the iteration's (one device: on
+        several, init's jitted call places its inputs itself)."""
+        if n_dev != 1:
+            return {}
+        key = jax.ShapeDtypeStruct((2,), jnp.uint32)
+        return {"assemble": jitted("assemble").lower(ts.env_state, key, key)}
+
+    def keep_assemble(done) -> None:
+        if "assemble" in done:
+            compiled["assemble"] = done["assemble"]
 
     def compile_remote(remote: "RemoteBuild", threads, log) -> None:
         """The parts' reset and rollout programs traced in worker processes, the update here."""
@@ -1061,8 +1093,10 @@ def make_train_fns(
             remote_resets[:] = [programs["reset", i] for i in range(len(parts))]
             lazy.pop("abstract", None)  # now made from the workers' resets
             lazy.pop("pools", None)
-            return {"update": lower_update(abstract_state(), [
-                programs["rollout", i].out_shapes for i in range(len(parts))])}
+            ts = abstract_state()
+            return {"update": lower_update(ts, [
+                programs["rollout", i].out_shapes for i in range(len(parts))]),
+                **lower_assemble(ts)}
 
         done, _ = compile_procs.compile_in_processes(
             remote.builder, remote.jobs, remote.workers, threads, log=log,
@@ -1077,6 +1111,7 @@ def make_train_fns(
         if pooled:  # the workers' reset programs (also init's) draw the pools
             compiled["resets"] = list(remote_resets)
         compiled["update"] = done["update"]
+        keep_assemble(done)
 
     def compile_programs(threads: int | None = None, log: Callable[[str], None] | None = None,
                          remote: "RemoteBuild | None" = None) -> float:
@@ -1099,7 +1134,7 @@ def make_train_fns(
                                  "one process")
             compile_remote(remote, threads, log)
             if log:
-                log(f"compiled {2 * len(parts) + 1} training program(s) in "
+                log(f"compiled {2 * len(parts) + 1 + ('assemble' in compiled)} training program(s) in "
                     f"{time.perf_counter() - t:.1f} s ({len(parts)} parts traced in "
                     f"{remote.workers or len(parts)} worker processes)")
             return time.perf_counter() - t
