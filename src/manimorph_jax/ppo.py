@@ -1047,15 +1047,13 @@ def make_train_fns(
             else:
                 lows = [r.lower(ts) for r in jitted("rollouts")]
             return {**{f"rollout{i}": low for i, low in enumerate(lows)}, **resets,
-                    "update": lower_update(ts, [low.out_info for low in lows]),
-                    **lower_assemble(ts)}
+                    "update": lower_update(ts, [low.out_info for low in lows])}
 
         def keep(done):
             compiled["rollouts"] = [done[f"rollout{i}"] for i in range(len(parts))]
             if pooled:
                 compiled["resets"] = [done[f"reset{i}"] for i in range(len(parts))]
             compiled["update"] = done["update"]
-            keep_assemble(done)
     else:
         def run_iteration(ts):
             return (compiled.get("iteration") or jitted("iteration"))(ts)
@@ -1065,17 +1063,14 @@ def make_train_fns(
             new, metrics = jax.block_until_ready(run_iteration(ts))
             return new, metrics, {"iteration_s": time.perf_counter() - t0}
 
-        def lower_all():
-            ts = abstract_state()
-            return {"iteration": jitted("iteration").lower(ts), **lower_assemble(ts)}
-
-        def keep(done):
-            compiled["iteration"] = done["iteration"]
-            keep_assemble(done)
+        lower_all = lambda: {"iteration": jitted("iteration").lower(abstract_state())}
+        keep = compiled.update
 
     def lower_assemble(ts: TrainState) -> dict:
-        """init's assemble program, lowered to compile with the iteration's (one device: on
-        several, init's jitted call places its inputs itself)."""
+        """init's assemble program, lowered to compile with the workers' programs (the GPU
+        machine's path: its compile overlaps theirs; in-process, init jits it on first use,
+        so that fns never initialised do not compile it). One device only: on several, init's
+        jitted call places its inputs itself."""
         if n_dev != 1:
             return {}
         key = jax.ShapeDtypeStruct((2,), jnp.uint32)
