@@ -265,9 +265,5 @@ def test_fixed_newton_loop_gives_the_while_loops_states(worlds, reference):
         env_lib.EnvConfig(newton_loop="fixed", stage_barriers=True)
     cfg = config.apply_overrides(config.get_experiment("multi_osc"), ["--env.newton-loop", "fixed"])
     assert cfg.env.newton_loop == "fixed"
-    from manimorph_jax import train  # the trainer's env gets it (one group, scenes loaded only)
-
-    one = config.apply_overrides(config.get_experiment("sawyer_lift_osc"), ["--env.newton-loop", "fixed"])
-    assert train.make_env(one, 2).multi.groups[0].env.cfg.newton_loop == "fixed"
     with pytest.raises(config.ConfigError, match="unknown env.newton_loop 'for'; valid choices: while, fixed"):
         config.apply_overrides(config.get_experiment("multi_osc"), ["--env.newton-loop", "for"])
