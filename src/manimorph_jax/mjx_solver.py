@@ -192,7 +192,6 @@ def _check_loops(ls_loop: str, newton: str) -> None:
 def solve(m, d, ls_loop: str = "scan", newton: str = "while"):
     """mjx.solve with the line search traced as `ls_loop` (see linesearch_loop) and the Newton
     loop as `newton` (see newton_loop; "fixed" runs m.opt.iterations steps)."""
-    _check_loops(ls_loop, newton)
     with linesearch_loop(ls_loop), newton_loop(newton, int(m.opt.iterations)):
         return mjx.solve(m, d)
 

@@ -906,8 +906,8 @@ def make_train_fns(
 
     def assemble(env_state, k_net: jax.Array, k_train: jax.Array) -> TrainState:
         """The TrainState around a reset env state: network init, optimiser, normaliser and
-        counters. One program (jitted("assemble"), compiled with the iteration's programs)
-        rather than a compile per eager op and leaf shape at every init."""
+        counters. One program (jitted("assemble"): compiled beside the workers' programs, or at
+        the first init) rather than a compile per eager op and leaf shape at every init."""
         sample_obs = jax.tree.map(lambda x: x[:1], env_state.obs)
         params = nets.init(k_net, sample_obs)
         normalizer = init_normalizer(env_state.obs.tokens.shape[-1], env_state.obs.tokens.shape[-2])
@@ -1066,20 +1066,6 @@ def make_train_fns(
         lower_all = lambda: {"iteration": jitted("iteration").lower(abstract_state())}
         keep = compiled.update
 
-    def lower_assemble(ts: TrainState) -> dict:
-        """init's assemble program, lowered to compile with the workers' programs (the GPU
-        machine's path: its compile overlaps theirs; in-process, init jits it on first use,
-        so that fns never initialised do not compile it). One device only: on several, init's
-        jitted call places its inputs itself."""
-        if n_dev != 1:
-            return {}
-        key = jax.ShapeDtypeStruct((2,), jnp.uint32)
-        return {"assemble": jitted("assemble").lower(ts.env_state, key, key)}
-
-    def keep_assemble(done) -> None:
-        if "assemble" in done:
-            compiled["assemble"] = done["assemble"]
-
     def compile_remote(remote: "RemoteBuild", threads, log) -> None:
         """The parts' reset and rollout programs traced in worker processes, the update here."""
         from manimorph_jax import compile_procs
@@ -1089,9 +1075,12 @@ def make_train_fns(
             lazy.pop("abstract", None)  # now made from the workers' resets
             lazy.pop("pools", None)
             ts = abstract_state()
+            # init's assemble program compiles beside the workers' (the GPU machine's path; in
+            # process, init jits it on first use, so fns never initialised compile nothing).
+            key = jax.ShapeDtypeStruct((2,), jnp.uint32)
             return {"update": lower_update(ts, [
                 programs["rollout", i].out_shapes for i in range(len(parts))]),
-                **lower_assemble(ts)}
+                "assemble": jitted("assemble").lower(ts.env_state, key, key)}
 
         done, _ = compile_procs.compile_in_processes(
             remote.builder, remote.jobs, remote.workers, threads, log=log,
@@ -1106,7 +1095,7 @@ def make_train_fns(
         if pooled:  # the workers' reset programs (also init's) draw the pools
             compiled["resets"] = list(remote_resets)
         compiled["update"] = done["update"]
-        keep_assemble(done)
+        compiled["assemble"] = done["assemble"]
 
     def compile_programs(threads: int | None = None, log: Callable[[str], None] | None = None,
                          remote: "RemoteBuild | None" = None) -> float:
@@ -1129,7 +1118,7 @@ def make_train_fns(
                                  "one process")
             compile_remote(remote, threads, log)
             if log:
-                log(f"compiled {2 * len(parts) + 1 + ('assemble' in compiled)} training program(s) in "
+                log(f"compiled {2 * len(parts) + 2} training program(s) in "
                     f"{time.perf_counter() - t:.1f} s ({len(parts)} parts traced in "
                     f"{remote.workers or len(parts)} worker processes)")
             return time.perf_counter() - t
