@@ -290,6 +290,11 @@ def test_time_limit_stops_before_an_iteration_that_would_pass_it():
     assert not train._out_of_time(150.0, t_start, next_s=40.0)
     assert train._out_of_time(150.0, t_start, next_s=60.0)
     assert train._out_of_time(90.0, t_start)
+    # The final evaluation's time is kept too: the rest of its compile while it runs (guessed
+    # as long as the setup), then its episode at the last iteration's time per step.
+    assert train._eval_reserve_s(True, 200.0, 150.0, 40.0, 50, 32) == 50.0 + 40.0 * 50 / 32
+    assert train._eval_reserve_s(True, 200.0, 250.0, 40.0, 64, 32) == 80.0  # over the guess: 0
+    assert train._eval_reserve_s(False, 200.0, 10.0, 40.0, 16, 32) == 20.0  # compiled
 
 
 def test_missing_or_corrupt_checkpoint_is_one_line_error(tmp_path, smoke_run, capsys):

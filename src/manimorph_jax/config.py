@@ -237,8 +237,10 @@ class RunConfig:
       time_limit_s: wall-clock budget of this invocation in seconds, counted from the start of
         training (compilation included; None: no limit). When another iteration, as long as
         the last one, would end past it (or one already has), the run checkpoints, runs its
-        final evaluation and stops; --resume continues it. Each invocation runs at least one
-        iteration.
+        final evaluation and stops; --resume continues it. The final evaluation's time is kept
+        free: what is left of its compile while it still runs (guessed as long as the setup
+        before the first iteration) and its episode_length steps at the last iteration's time
+        per step (an upper guess). Each invocation runs at least one iteration.
       trace_workers: processes that trace the MJX groups' training programs in parallel
         (compile_procs; the same programs, compiled here). None: one per group, up to the
         CPUs less one, where there are >= 2 groups, >= 4 CPUs, one device and one process;

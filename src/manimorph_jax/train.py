@@ -421,6 +421,11 @@ def train(
         # After the training programs: the evaluation's tracing then reuses their traced env
         # steps, and its compile overlaps the first iterations.
         precompile_evaluate(trainer, cfg, state, workers)
+    # Under a time limit the final evaluation must fit too: its compile (in the background,
+    # guessed to take as long as the setup so far took) and its episodes.
+    eval_compile = (_EVAL_COMPILED.get(_eval_inputs(trainer, cfg, state)[0])
+                    if trainer.evaluate is not None else None)
+    t_eval0, setup_s = time.monotonic(), time.monotonic() - t_start
     try:
         it = start
         t_iter = time.monotonic()
@@ -432,12 +437,16 @@ def train(
                 jax.block_until_ready(state.iteration)
                 now = time.monotonic()
                 last_s, t_iter = now - t_iter, now
-                if _out_of_time(cfg.run.time_limit_s, t_start, next_s=last_s):
+                keep = 0.0 if trainer.evaluate is None else _eval_reserve_s(
+                    eval_compile is not None and not eval_compile.done(), setup_s, now - t_eval0,
+                    last_s, cfg.env.episode_length, cfg.ppo.unroll_length)
+                if _out_of_time(cfg.run.time_limit_s, t_start, next_s=last_s + keep):
                     if not quiet:
                         spent = now - t_start
                         why = (f"reached after iteration {it}" if spent > cfg.run.time_limit_s else
                                f"would pass in the next iteration ({last_s:.0f} s, at {spent:.0f} s "
-                               f"now); stopping after iteration {it}")
+                               f"now" + (f", {keep:.0f} s kept for the final evaluation" if keep else "")
+                               + f"); stopping after iteration {it}")
                         print(f"time limit {cfg.run.time_limit_s:g} s {why}; checkpointing and "
                               f"evaluating", flush=True)
                     stop, timed_out = it, True
@@ -484,6 +493,17 @@ def cpu_note(cfg: ExperimentConfig) -> str:
             f"group(s) take minutes each to trace and compile (2 groups: about 3 min on a 2-core "
             f"CPU, BENCHMARKS.md); it is meant for a GPU. A quick CPU run: make train (EXP=smoke), "
             f"or smaller --ppo.num-envs / --ppo.unroll-length with --run.time-limit-s.")
+
+
+def _eval_reserve_s(compiling: bool, compile_guess_s: float, compile_elapsed_s: float,
+                    iteration_s: float, eval_steps: int, iteration_steps: int) -> float:
+    """Seconds a time-limited run keeps for its final evaluation: what is left of the
+    evaluation's compile while it still runs (guessed as `compile_guess_s`, the setup's time: the
+    evaluation's programs are the same groups' env steps; at least 0) plus its `eval_steps`
+    steps at the last iteration's time per step (`iteration_s` for `iteration_steps`; an upper
+    guess, as the evaluation steps fewer worlds and does no update)."""
+    left = max(0.0, compile_guess_s - compile_elapsed_s) if compiling else 0.0
+    return left + iteration_s * eval_steps / max(iteration_steps, 1)
 
 
 def _out_of_time(limit_s: float | None, t_start: float, next_s: float = 0.0) -> bool:
