@@ -22,11 +22,18 @@
 #   lift     sawyer_lift_osc training with --run.time-limit-s $LIFT_S (default 440)      (T_LIFT=560)
 #   multi    multi_osc training at 8196 worlds with --run.time-limit-s $MULTI_S (default
 #            T_MULTI - 120), 50-step episodes (session 21, H100: compile 101 s with the train
-#            stage's cache, 44 s an iteration of 32 steps, 9 iterations in 470 s), a metrics row
-#            (success per robot x task) every iteration, then the final checkpoint and a
-#            240-episode evaluation; the run's metrics.csv, config and eval_summary.json land in
-#            multi_run/; MULTI_ARGS adds overrides (not in the default set)  (T_MULTI=585)
+#            stage's cache, 44 s an iteration of 32 steps, 9 iterations in 470 s; session 22:
+#            compile 257 s cold, 4 iterations), a metrics row (success per robot x task) every
+#            iteration, then the final checkpoint and a 240-episode evaluation, whose time the
+#            limit now keeps free (its background compile: few iterations fit a cold machine;
+#            MULTI_ARGS="--run.eval-episodes 0" trains instead); the run's metrics.csv, config and
+#            eval_summary.json land in multi_run/; MULTI_ARGS adds overrides (not in the default
+#            set)                                                                  (T_MULTI=585)
 #   flags    diag_xla_flags.py: XLA flag variants vs compile time and speed (not in the default set) (T_FLAGS=570)
+#   streams  diag_streams.py: 3 groups' physics (683 worlds each) one after the other vs on several
+#            GPU streams (compute_on "gpu_stream:i"), each variant in its own process; STREAMS_ARGS
+#            replaces the default flags (e.g. "--single", "--scenes ...") (not in the default set)
+#                                                                                          (T_STREAMS=560)
 #   fusion   diag_step_fusion.py: Jaco_Door's mjx.step with MJX's own elliptic-cone Hessian
 #            (stock) vs mjx_solver's (fused), at 16384/4096/1024 worlds (not in the default set)
 #                                                                                          (T_FUSION=500)
@@ -132,7 +139,9 @@ for s in $STAGES; do
     fusion)  run fusion "${T_FUSION:-500}" $PY benchmarks/diag_step_fusion.py --scene Jaco_Door \
                  ${FUSION_ARGS:---batches 16384 4096 1024 --variants stock fused --check-steps 2 --repeats 3} \
                  --out "$OUT_DIR/step_fusion.json" ;;
+    streams) run streams "${T_STREAMS:-560}" $PY benchmarks/diag_streams.py ${STREAMS_ARGS:-} --timeout 170 \
+                 --out "$OUT_DIR/streams" ;;
     flags)   run flags "${T_FLAGS:-570}" $PY benchmarks/diag_xla_flags.py ${FLAGS_ARGS:-} --out "$OUT_DIR/xla_flags" ;;
-    *) echo "unknown stage '$s'; valid: physics env physref train trainphys eval lift multi flags fusion" >&2; exit 2 ;;
+    *) echo "unknown stage '$s'; valid: physics env physref train trainphys eval lift multi flags streams fusion" >&2; exit 2 ;;
     esac
 done
