@@ -495,35 +495,31 @@ def test_reset_pool_keeps_the_reset_out_of_the_rollout(monkeypatch):
 
 def test_worker_traced_parts_match_in_process():
     """TrainFns.compile(remote=...): each group's reset and rollout traced in its own worker
-    process (compile_procs), compiled here, trains exactly like the in-process programs (toy MJX
-    multi-env of two groups, OSC and JNT), and like the one fused program; all with the reset
-    pool (PPOConfig.reset_pool)."""
+    process (compile_procs), compiled here, trains exactly like the one fused in-process program
+    (toy MJX multi-env of two groups, OSC and JNT), both with the reset pool
+    (PPOConfig.reset_pool). (The in-process split programs equal the fused one in
+    test_split_programs_match_one_program; the workers run the same part functions.)"""
     sys.path.insert(0, str(ROOT / "tests"))
     import remote_parts
 
     env, cfg = remote_parts.toy_env(), remote_parts.ppo_config()
-    local = ppo.make_train_fns(env, TinyNets(), cfg, mesh=ppo.make_mesh(1))
     remote = ppo.make_train_fns(env, TinyNets(), cfg, mesh=ppo.make_mesh(1))
     jobs = [{"part": i, "metric_names": list(env.multi.metric_names),
              "sizes": [env.f_obs, env.f_ctx]} for i in range(2)]
-    assert local.compile() > 0
     assert remote.compile(remote=ppo.RemoteBuild(
         str(ROOT / "tests" / "remote_parts.py") + ":toy_parts", jobs, 2)) > 0
-    a, b = local.init(jax.random.PRNGKey(1)), remote.init(jax.random.PRNGKey(1))
+    fused = ppo.make_train_fns(env, TinyNets(), cfg, mesh=ppo.make_mesh(1), split=False)
+    a, b = fused.init(jax.random.PRNGKey(1)), remote.init(jax.random.PRNGKey(1))
     # The workers' resets: two separately compiled programs of one computation agree to float32
     # rounding (bit for bit with XLA's default optimisations, not with the suite's -O0 codegen).
     for x, y in zip(jax.tree.leaves(a.env_state), jax.tree.leaves(b.env_state)):
         np.testing.assert_allclose(np.asarray(x), np.asarray(y), rtol=2e-5, atol=1e-6)
-    assert ppo.uses_pool(env, cfg) and local.reset_pool and remote.reset_pool
-    fused = ppo.make_train_fns(env, TinyNets(), cfg, mesh=ppo.make_mesh(1), split=False)
-    f = fused.init(jax.random.PRNGKey(1))
+    assert ppo.uses_pool(env, cfg) and remote.reset_pool and fused.reset_pool
     for _ in range(2):
-        a, ma = local.iteration(a)
+        a, ma = fused.iteration(a)
         b, mb = remote.iteration(b)
-        f, mf = fused.iteration(f)
     _assert_same_training(a, ma, b, mb)
-    _assert_same_training(a, ma, f, mf)
-    assert local.trace_count() == 1 and remote.trace_count() == 1 and fused.trace_count() == 1
+    assert remote.trace_count() == 1 and fused.trace_count() == 1
     penv, pcfg = tiny_parts()
     fused = ppo.make_train_fns(penv, TinyNets(), pcfg, mesh=ppo.make_mesh(1), split=False)
     with pytest.raises(ValueError, match="needs an env with parts"):
