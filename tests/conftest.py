@@ -44,29 +44,29 @@ def pytest_runtest_protocol(item, nextitem):
             os.environ[_NO_OPT] = before
 
 
-# Seconds per test file in `make test` (2-core CPU, cold XLA cache, 2 workers, measured at
-# 5b1f9eb). The suite is bound by XLA compiles of a few heavy tests, and xdist's own order
-# (files by test count, handed out before the running ones end) left one worker idle for a
-# minute or more; these weights split it evenly. A file not listed weighs 2 s per test. Only
-# the split depends on them.
+# Seconds per test file in `make test` (2-core CPU, cold XLA cache, 2 workers: the sums of
+# pytest --durations=0 on a fresh clone at session 22's code). The suite is bound by XLA
+# compiles of a few heavy tests, and xdist's own order (files by test count, handed out before
+# the running ones end) left one worker idle for a minute or more; these weights split it
+# evenly. A file not listed weighs 2 s per test. Only the split depends on them.
 FILE_SECONDS = {
-    "test_train.py": 150,
-    "test_ppo.py": 146,
-    "test_evaluate.py": 139,
-    "test_env.py": 138,
-    "test_export.py": 88,
-    "test_scenes.py": 68,
-    "test_tasks.py": 59,
-    "test_distributed.py": 58,
-    "test_networks.py": 44,
-    "test_controllers.py": 26,
-    "test_robosuite_adapter.py": 25,  # after test_export's Sawyer export (45 s without it)
-    "test_physics_options.py": 55,
-    "test_mjx_solver.py": 45,
-    "test_graph.py": 5,
-    "test_compile_procs.py": 4,
+    "test_env.py": 195,
+    "test_ppo.py": 140,
+    "test_train.py": 135,
+    "test_evaluate.py": 117,
+    "test_physics_options.py": 117,
+    "test_export.py": 91,
+    "test_networks.py": 80,
+    "test_tasks.py": 79,
+    "test_distributed.py": 73,
+    "test_mjx_solver.py": 57,
+    "test_controllers.py": 57,
+    "test_xla_env.py": 55,  # one fresh process compiling a 256-world mjx.step scan
+    "test_scenes.py": 47,
+    "test_robosuite_adapter.py": 19,  # after test_export's Sawyer export (45 s without it)
+    "test_compile_procs.py": 6,
+    "test_graph.py": 3,
     "test_render.py": 2,
-    "test_xla_env.py": 35,  # one fresh process compiling a 256-world mjx.step scan
 }
 # Files that share in-process work go to one worker: test_robosuite_adapter reuses the Sawyer
 # export that test_export makes once per process.
