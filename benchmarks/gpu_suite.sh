@@ -34,6 +34,10 @@
 #            GPU streams (compute_on "gpu_stream:i"), each variant in its own process; STREAMS_ARGS
 #            replaces the default flags (e.g. "--single", "--scenes ...") (not in the default set)
 #                                                                                          (T_STREAMS=560)
+#   profile  diag_profile.py: one group's physics rollout under jax.profiler, Sawyer_Lift and
+#            IIWA_Door at 1 and 683 worlds: kernels per control step, their mean length, the GPU's
+#            busy share, device-to-host copies; PROFILE_ARGS replaces the defaults (not in the
+#            default set)                                                         (T_PROFILE=400)
 #   fusion   diag_step_fusion.py: Jaco_Door's mjx.step with MJX's own elliptic-cone Hessian
 #            (stock) vs mjx_solver's (fused), at 16384/4096/1024 worlds (not in the default set)
 #                                                                                          (T_FUSION=500)
@@ -141,7 +145,9 @@ for s in $STAGES; do
                  --out "$OUT_DIR/step_fusion.json" ;;
     streams) run streams "${T_STREAMS:-560}" $PY benchmarks/diag_streams.py ${STREAMS_ARGS:-} --timeout 170 \
                  --out "$OUT_DIR/streams" ;;
+    profile) run profile "${T_PROFILE:-400}" $PY benchmarks/diag_profile.py ${PROFILE_ARGS:-} \
+                 --out "$OUT_DIR/profile" ;;
     flags)   run flags "${T_FLAGS:-570}" $PY benchmarks/diag_xla_flags.py ${FLAGS_ARGS:-} --out "$OUT_DIR/xla_flags" ;;
-    *) echo "unknown stage '$s'; valid: physics env physref train trainphys eval lift multi flags streams fusion" >&2; exit 2 ;;
+    *) echo "unknown stage '$s'; valid: physics env physref train trainphys eval lift multi flags streams profile fusion" >&2; exit 2 ;;
     esac
 done
