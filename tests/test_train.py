@@ -262,10 +262,19 @@ def test_resume_is_bit_identical(tmp_path, smoke_run):
         train.resolve(["--resume", str(run_b), "--ppo.num-envs", "32"])
 
 
-def test_time_limit_checkpoints_and_evaluates(tmp_path, smoke_run, capsys):
+def test_time_limit_checkpoints_and_evaluates(tmp_path, smoke_run, capsys, monkeypatch):
     """A spent wall-clock budget ends the run after the current iteration, with a checkpoint,
-    the policy file and the final evaluation (a GPU command's limit is not a lost run)."""
+    the policy file and the final evaluation (a GPU command's limit is not a lost run); the
+    time kept for that evaluation counts against the budget."""
     del smoke_run  # shares its compiled iteration and evaluation
+    seen = []
+    monkeypatch.setattr(train, "_eval_reserve_s", lambda *a: seen.append(a) or 1e9)
+    cfg = _cfg(tmp_path, "kept", time_limit_s=1e5)  # ample, but not with a day kept
+    state, _ = train.train(cfg)
+    assert int(state.iteration) == 1 < cfg.ppo.num_iterations
+    assert "1000000000 s kept for the final evaluation); stopping after iteration 1" in capsys.readouterr().out
+    assert len(seen) == 1 and seen[0][4:] == (cfg.env.episode_length, cfg.ppo.unroll_length)
+    monkeypatch.undo()
     cfg = _cfg(tmp_path, "limited", time_limit_s=1e-6)
     state, summary = train.train(cfg)
     run = tmp_path / "smoke" / "limited"
