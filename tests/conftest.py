@@ -51,7 +51,7 @@ def pytest_runtest_protocol(item, nextitem):
 # evenly. A file not listed weighs 2 s per test. Only the split depends on them.
 FILE_SECONDS = {
     "test_env.py": 195,
-    "test_ppo.py": 140,
+    "test_ppo.py": 200,  # 140 + the sharded reset pool's 2 MJX builds in a subprocess
     "test_train.py": 135,
     "test_evaluate.py": 117,
     "test_physics_options.py": 117,

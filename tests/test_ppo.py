@@ -421,7 +421,22 @@ MULTI_DEVICE_SCRIPT = textwrap.dedent(
         state, metrics = fns.iteration(state)
     leaves = [np.asarray(x) for x in jax.tree.leaves(state.params)]
     np.savez(sys.argv[2], *leaves)
+    # The reset pool sharded over the 2 devices (a one-group toy MJX env, 2 worlds a device)
+    # trains as on one device.
+    import remote_parts
+    penv = remote_parts.toy_env(only_group=0, batch=4)
+    pcfg = dataclasses.replace(remote_parts.ppo_config(), num_envs=4)
+    pooled = {}
+    for n in (1, 2):
+        pfns = ppo.make_train_fns(penv, TinyNets(), pcfg, mesh=ppo.make_mesh(n))
+        ps = pfns.init(jax.random.PRNGKey(0))
+        for _ in range(2):
+            ps, _ = pfns.iteration(ps)
+        pooled[n] = (pfns.reset_pool, len(ps.env_state.obs.tokens.sharding.device_set),
+                     [np.asarray(x) for x in jax.tree.leaves(ps.params)])
     print(json.dumps({
+        "pool": [pooled[n][:2] for n in (1, 2)],
+        "pool_diff": max(float(np.abs(a - b).max()) for a, b in zip(pooled[1][2], pooled[2][2])),
         "microbatches": micro.microbatches,
         "devices": len(jax.devices()),
         "env_devices": len(state.env_state.obs.tokens.sharding.device_set),
@@ -435,7 +450,8 @@ MULTI_DEVICE_SCRIPT = textwrap.dedent(
 
 def test_two_devices_match_one_device(tiny_setup, tmp_path):
     """The batch is sharded over 2 (forced host) devices; training matches the 1-device run,
-    also with the update's gradients in microbatches (ppo.max_microbatch)."""
+    also with the update's gradients in microbatches (ppo.max_microbatch), and with the MJX
+    envs' reset pool sharded like the worlds."""
     _, _, fns = tiny_setup
     state = fns.init(jax.random.PRNGKey(0))
     for _ in range(2):
@@ -456,6 +472,7 @@ def test_two_devices_match_one_device(tiny_setup, tmp_path):
     assert out["env_devices"] == 2 and out["env_shard_rows"] == 4  # 8 worlds split 4 + 4
     assert out["param_devices"] == 2  # replicated
     assert out["microbatches"] == 4
+    assert out["pool"] == [[True, 1], [True, 2]] and out["pool_diff"] < 1e-6, out
     for name in (out_file, tmp_path / "micro.npz"):
         two = np.load(name)
         two = [two[f"arr_{i}"] for i in range(len(one))]

@@ -162,8 +162,9 @@ class PPOConfig:
         program, before it starts (one fresh reset state per world; a world that ends twice in
         one rollout starts both episodes from it), so the rollout's step program holds no copy
         of the reset (29-36 % of one group's env step); False: every step computes a fresh
-        reset for every world (env.Env.step without `fresh`), as it also does on several
-        devices (a sharded pool is not tested yet).
+        reset for every world (env.Env.step without `fresh`), as it also does under several
+        processes (jax.distributed; a pool there is not tested). On several devices of one
+        process the pool is sharded like the worlds.
     """
 
     num_envs: int = 3072

@@ -766,9 +766,10 @@ def make_train_fns(
     traces: dict[str, int] = {}
     parts = tuple(env.parts()) if split and hasattr(env, "parts") else ()
     groups = morphology_groups(env, cfg)
-    # The pool on one device only for now: sharded pools (several devices) are not tested yet,
-    # so a mesh of several keeps the in-step reset.
-    pooled = uses_pool(env, cfg) and n_dev == 1
+    # The pool is sharded like the worlds over a mesh of several devices (tests/test_ppo.py:
+    # the same training as on one); several processes (jax.distributed) keep the in-step
+    # reset, as the pool is not tested there.
+    pooled = uses_pool(env, cfg) and jax.process_count() == 1
     # The update's minibatches are [G, m] with shared morphologies where the groups' samples
     # split evenly into minibatches (and over the devices); else [G * m] drawn from all.
     per_group = cfg.steps_per_iteration // max(groups, 1)
