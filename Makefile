@@ -35,7 +35,7 @@ export PYTHONUNBUFFERED := 1
 # arm's mjx.step: 10-20 s without it, about 3 ms with); newer jaxlib rejects the flag. The entry
 # points add it themselves where it exists (manimorph_jax/xla_env.py).
 
-.PHONY: help venv venv-robosuite test train export robosuite-eval eval eval-generalize plots video report bench-eval gl-libs assets bench-physics bench-env bench-nets bench-train clean
+.PHONY: help venv venv-robosuite venvs test train export robosuite-eval eval eval-generalize plots video report bench-eval gl-libs assets bench-physics bench-env bench-nets bench-train clean
 
 help:
 	@echo "make train EXP=<name> [ARGS=...] [RESUME=<run dir>] [DEVICES=all|N]  train (default EXP=smoke, CPU-sized)"
@@ -63,6 +63,10 @@ $(RS_VENV)/.stamp: tools/requirements-robosuite.txt
 
 venv: $(VENV)/.stamp
 venv-robosuite: $(RS_VENV)/.stamp
+# Both at once where both are missing (pip mostly waits on downloads and unpacking: a fresh
+# 2-core machine built them in 1:57 at once against about 3:10 one after the other).
+venvs:
+	@$(MAKE) --no-print-directory -j2 $(VENV)/.stamp $(RS_VENV)/.stamp
 
 # Two pytest workers (the suite is bound by single-threaded XLA compiles); whole files per
 # worker so that module fixtures still compile once, packed by tests/conftest.py into one
@@ -70,7 +74,7 @@ venv-robosuite: $(RS_VENV)/.stamp
 # xdist hands files out by test count). PYTEST_ARGS="-k ..." narrows it.
 PYTEST_ARGS ?= -n 2 --dist loadgroup --durations=15
 # pytest's exit code 5 (no tests collected) must fail, not pass silently.
-test: $(VENV)/.stamp $(RS_VENV)/.stamp gl-libs
+test: venvs gl-libs
 	@start=$$(date +%s); \
 	$(PY) -m pytest $(PYTEST_ARGS); rc=$$?; \
 	echo "make test: pytest exit $$rc after $$(( $$(date +%s) - start )) s"; \

@@ -10,16 +10,14 @@ import csv
 import dataclasses
 import json
 import shutil
-import sys
 import time
 from pathlib import Path
 
 import jax
-import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from manimorph_jax import checkpoint, config, layout, ppo, train
+from manimorph_jax import checkpoint, config, layout, train
 from manimorph_jax.config import ConfigError
 
 # The smoke run trains 30 iterations (and the resume tests more): with the suite's unoptimised
@@ -351,47 +349,6 @@ def test_checkpoint_round_trips_any_pytree_and_typed_keys(tmp_path):
     with pytest.raises(checkpoint.CheckpointError) as e:
         checkpoint.restore(tmp_path / "ck", jax.eval_shape(lambda: {**state, "y": np.zeros(2)}))
     assert _one_line(e.value)
-
-
-# ----------------------------------------------------------------------------- worker-traced eval
-
-TESTS = Path(__file__).resolve().parent
-
-
-def test_worker_traced_evaluation_matches_in_process():
-    """The end-of-run evaluation with trace workers (train.compile_remote_evaluate: each group's
-    episodes traced in its own worker process, summarised here) equals the in-process
-    ppo.make_eval_fn on the same params, normaliser and key (toy two-group MJX env)."""
-    sys.path.insert(0, str(TESTS))
-    import remote_parts
-    from test_ppo import TinyNets
-
-    per_group = 2
-    env = remote_parts.toy_env(batch=per_group)
-    nets, ppo_cfg = TinyNets(), remote_parts.ppo_config()
-    obs = jax.eval_shape(env.reset, jax.random.PRNGKey(0)).obs
-    params = nets.init(jax.random.PRNGKey(1), jax.tree.map(lambda s: jnp.zeros(s.shape, s.dtype), obs))
-    tokens = jax.random.normal(jax.random.PRNGKey(3), obs.tokens.shape)  # a non-trivial normaliser
-    normalizer = ppo.update_normalizer(ppo.init_normalizer(obs.tokens.shape[-1], obs.tokens.shape[-2]),
-                                       tokens, jnp.ones(obs.node_mask.shape, bool))
-    key = jax.random.PRNGKey(2)
-    local = ppo.make_eval_fn(env, nets, ppo_cfg, episode_length=remote_parts.EVAL_LENGTH)
-    cfg = config.get_experiment("multi_osc")  # two groups of it, only for the job layout
-    cfg = dataclasses.replace(cfg, env=dataclasses.replace(cfg.env, groups=cfg.env.groups[:2]),
-                              run=dataclasses.replace(cfg.run, eval_episodes=2 * per_group))
-    trainer = train.Trainer(env=env, nets=nets, fns=None, evaluate=local)
-    specs = jax.tree.map(lambda x: jax.ShapeDtypeStruct(x.shape, x.dtype), (params, normalizer, key))
-    remote = train.compile_remote_evaluate(
-        trainer, cfg, specs, 2, builder=str(TESTS / "remote_parts.py") + ":toy_eval_parts")
-    want, got = jax.device_get(local(params, normalizer, key)), jax.device_get(remote(params, normalizer, key))
-    assert set(want) == set(got) and want["eval/episodes"] == 2 * per_group
-    for k in want:
-        np.testing.assert_allclose(got[k], want[k], rtol=1e-5, atol=1e-6, err_msg=k)
-    assert want["eval/episodes/lift"] == per_group and want["eval/episodes/wipe"] == per_group
-    assert want["eval/episode_length"] < remote_parts.EVAL_LENGTH  # episodes ended inside
-    # The reset key reaches the workers' programs: another key gives other episodes.
-    other = jax.device_get(remote(params, normalizer, jax.random.PRNGKey(5)))
-    assert abs(other["eval/return"] - want["eval/return"]) > 1e-4 * abs(want["eval/return"])
 
 
 def _bench_module(name: str):

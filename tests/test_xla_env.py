@@ -11,9 +11,12 @@ from manimorph_jax import xla_env
 
 REPO = Path(__file__).resolve().parents[1]
 
-# 20 steps of vmapped mjx.step, 256 worlds of Sawyer_Lift with the envs' contact cap: on the
-# 2-core VM (jaxlib 0.10.2) this stopped for good at 0 % CPU under XLA:CPU's concurrency-optimised
-# scheduler (xla_env.CPU_SCHEDULER_FLAG off: killed at 200 s) and ran in under 2 s with the flag.
+# 5 steps of vmapped mjx.step, 256 worlds of Sawyer_Lift with the envs' contact cap: on the
+# 2-core VM (jaxlib 0.10.2) 20 such steps stopped for good at 0 % CPU under XLA:CPU's
+# concurrency-optimised scheduler (xla_env.CPU_SCHEDULER_FLAG off: killed at 200 s) and ran in
+# under 2 s with the flag. Session 22, same VM: without the flag it also hangs with the suite's
+# unoptimised codegen and at 5 steps (killed at 240 s and 150 s, 37-41 s of CPU), and with the
+# flag the process takes 45 s at -O0 and 5 steps against 66 s at XLA's defaults and 20.
 _HANG_CHECK = """
 from manimorph_jax import xla_env
 xla_env.configure()
@@ -28,7 +31,7 @@ db = jax.vmap(lambda v: d0.replace(qvel=v))(0.05 * jax.random.normal(k1, (256, m
 lo, hi = mx.actuator_ctrlrange[:, 0], mx.actuator_ctrlrange[:, 1]
 db = db.replace(ctrl=jax.random.uniform(k2, (256, mx.nu), minval=lo, maxval=hi))
 step = jax.vmap(mjx.step, (None, 0))
-out = jax.jit(lambda d: jax.lax.fori_loop(0, 20, lambda _, x: step(mx, x), d))(db)
+out = jax.jit(lambda d: jax.lax.fori_loop(0, 5, lambda _, x: step(mx, x), d))(db)
 print("finite", bool(jnp.isfinite(out.qpos).all()))
 """
 
@@ -56,10 +59,11 @@ def test_other_jaxlibs_get_no_flags(monkeypatch, version):
 
 
 def test_batched_mjx_step_does_not_deadlock_on_cpu():
-    """The user's default XLA settings (no test-only optimisation switch), in a fresh process."""
-    drop = ("XLA_FLAGS", "JAX_DISABLE_MOST_OPTIMIZATIONS")
-    env = {k: v for k, v in os.environ.items() if k not in drop}
+    """The user's XLA flags (none set: xla_env.configure adds its own), in a fresh process,
+    with the suite's unoptimised codegen, under which the deadlock shows too (above)."""
+    env = {k: v for k, v in os.environ.items() if k != "XLA_FLAGS"}
     env["JAX_PLATFORMS"] = "cpu"
+    env["JAX_DISABLE_MOST_OPTIMIZATIONS"] = "1"
     try:
         res = subprocess.run([sys.executable, "-c", _HANG_CHECK], cwd=REPO, env=env,
                              capture_output=True, text=True, timeout=300)
