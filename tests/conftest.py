@@ -45,25 +45,26 @@ def pytest_runtest_protocol(item, nextitem):
 
 
 # Seconds per test file in `make test` (2-core CPU, cold XLA cache, 2 workers: the sums of
-# pytest --durations=0 on a fresh clone at session 22's code). The suite is bound by XLA
-# compiles of a few heavy tests, and xdist's own order (files by test count, handed out before
-# the running ones end) left one worker idle for a minute or more; these weights split it
-# evenly. A file not listed weighs 2 s per test. Only the split depends on them.
+# pytest --durations=0 on fresh clones in session 22, adjusted for the tests moved since). The
+# suite is bound by XLA compiles of a few heavy tests, and xdist's own order (files by test
+# count, handed out before the running ones end) left one worker idle for a minute or more;
+# these weights split it evenly. A file not listed weighs 2 s per test. Only the split depends
+# on them.
 FILE_SECONDS = {
-    "test_env.py": 195,
-    "test_ppo.py": 200,  # 140 + the sharded reset pool's 2 MJX builds in a subprocess
-    "test_train.py": 135,
-    "test_evaluate.py": 117,
-    "test_physics_options.py": 117,
+    "test_ppo.py": 210,
+    "test_env.py": 190,
+    "test_evaluate.py": 180,
+    "test_train.py": 125,
+    "test_physics_options.py": 115,
     "test_export.py": 91,
-    "test_networks.py": 80,
-    "test_tasks.py": 79,
-    "test_distributed.py": 73,
-    "test_mjx_solver.py": 57,
-    "test_controllers.py": 57,
-    "test_xla_env.py": 55,  # one fresh process compiling a 256-world mjx.step scan
-    "test_scenes.py": 47,
-    "test_robosuite_adapter.py": 19,  # after test_export's Sawyer export (45 s without it)
+    "test_tasks.py": 90,
+    "test_networks.py": 75,
+    "test_distributed.py": 70,
+    "test_controllers.py": 60,
+    "test_scenes.py": 56,
+    "test_mjx_solver.py": 55,
+    "test_xla_env.py": 50,  # one fresh process compiling a 256-world mjx.step loop
+    "test_robosuite_adapter.py": 25,  # after test_export's Sawyer export (45 s without it)
     "test_compile_procs.py": 6,
     "test_graph.py": 3,
     "test_render.py": 2,
