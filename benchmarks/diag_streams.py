@@ -16,7 +16,8 @@ process (an XLA failure aborts only that one):
                    (jax.experimental.compute_on "gpu_stream:<i>"; XLA's stream annotation)
   streams_rollout  one program, each group's whole rollout on its own stream
 
-It prints, per variant, the compile time, the time per control step of all groups together,
+It prints, per variant, the compile time (wall; `separate`'s programs compile at once in
+threads, as the trainer's), the time per control step of all groups together,
 and the largest difference of the final qpos from `separate`'s (the streams only move work in
 time, so it must be 0 or float noise); `--single` also times one world per group (launch
 latency). On a CPU the annotations are ignored (a check of the code path, not of speed).
@@ -125,12 +126,19 @@ def child(variant: str, scenes: list[str], batch: int, steps: int, single: bool)
     import jax
     import numpy as np
 
+    from manimorph_jax import xla_env
+
     res: dict = {"device": str(jax.devices()[0].device_kind), "variant": variant}
     for b in ([1] if single else []) + [batch]:
         progs = _programs(variant, _groups(scenes, b), steps)
         t = time.perf_counter()
-        compiled = [fn.lower(*a).compile() for fn, a in progs]
-        res[f"compile_s_b{b}"] = time.perf_counter() - t
+        lowered = {i: fn.lower(*a) for i, (fn, a) in enumerate(progs)}
+        res[f"lower_s_b{b}"] = time.perf_counter() - t
+        # Several programs (`separate`) compile at once in threads, as the trainer's do.
+        done, each, wall = xla_env.compile_all(lowered)
+        compiled = [done[i] for i in range(len(progs))]
+        res[f"compile_s_b{b}"] = wall
+        res[f"compile_s_each_b{b}"] = [each[i] for i in range(len(progs))]
         outs = jax.block_until_ready([c(*a) for c, (_, a) in zip(compiled, progs)])  # warm-up
         t = time.perf_counter()
         for _ in range(2):
