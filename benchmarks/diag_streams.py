@@ -34,7 +34,9 @@ import subprocess
 import sys
 import time
 
-VARIANTS = ("separate", "one", "streams", "streams_rollout")
+# In the order they run: the baseline, then the most concurrency, then the per-step streams and
+# their one-program control (a stage cut short keeps the first ones).
+VARIANTS = ("separate", "streams_rollout", "streams", "one")
 SUBSTEPS = 25
 
 
@@ -200,9 +202,9 @@ def main(argv=None) -> int:
         r["wall_s"] = time.perf_counter() - t
         results[v] = r
         print(f"== {v}: " + json.dumps({k: x for k, x in r.items() if not k.startswith("qpos")}), flush=True)
-    _compare(results, args.batch, args.single)
-    (out / "streams.json").write_text(json.dumps(
-        {v: {k: x for k, x in r.items() if not k.startswith("qpos")} for v, r in results.items()}, indent=2))
+        _compare(results, args.batch, args.single)
+        (out / "streams.json").write_text(json.dumps(  # after every variant
+            {v: {k: x for k, x in r.items() if not k.startswith("qpos")} for v, r in results.items()}, indent=2))
     print(f"{'variant':<16} {'compile s':>10} {'ms/ctrl step':>13} {'env steps/s':>12} "
           f"{'max |dqpos|':>12} {'1-world ms':>11}")
     for v, r in results.items():

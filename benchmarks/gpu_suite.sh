@@ -143,7 +143,7 @@ for s in $STAGES; do
     fusion)  run fusion "${T_FUSION:-500}" $PY benchmarks/diag_step_fusion.py --scene Jaco_Door \
                  ${FUSION_ARGS:---batches 16384 4096 1024 --variants stock fused --check-steps 2 --repeats 3} \
                  --out "$OUT_DIR/step_fusion.json" ;;
-    streams) run streams "${T_STREAMS:-560}" $PY benchmarks/diag_streams.py ${STREAMS_ARGS:-} --timeout 170 \
+    streams) run streams "${T_STREAMS:-560}" $PY benchmarks/diag_streams.py ${STREAMS_ARGS:-} --timeout 200 \
                  --out "$OUT_DIR/streams" ;;
     profile) run profile "${T_PROFILE:-400}" $PY benchmarks/diag_profile.py ${PROFILE_ARGS:-} \
                  --out "$OUT_DIR/profile" ;;
