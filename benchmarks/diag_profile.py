@@ -45,14 +45,14 @@ def summarize(events: list[dict], steps: int, top: int) -> dict:
     device = {pid for pid, n in names.items() if n.startswith("/device:")}
     threads = {(e["pid"], e["tid"]): e["args"]["name"] for e in events
                if e.get("ph") == "M" and e.get("name") == "thread_name"}
+    line_of = lambda e: threads.get((e["pid"], e["tid"]), str(e["tid"]))
     on_device = [e for e in events if e.get("ph") == "X" and e.get("pid") in device]
-    lines = collections.Counter(threads.get((e["pid"], e["tid"]), str(e["tid"])) for e in on_device)
+    lines = collections.Counter(line_of(e) for e in on_device)
     # A GPU's plane has one line per stream ("Stream #N...") with the kernels and copies, and
     # derived lines (XLA Ops, XLA Modules, Steps, ...) that repeat their intervals: count the
     # stream lines only, where there are any.
     stream_lines = {ln for ln in lines if ln.startswith("Stream")}
-    spans = [e for e in on_device if not stream_lines
-             or threads.get((e["pid"], e["tid"]), str(e["tid"])) in stream_lines]
+    spans = [e for e in on_device if not stream_lines or line_of(e) in stream_lines]
     copies = [e for e in spans if "memcpy" in e["name"].lower()]
     kernels = [e for e in spans if "memcpy" not in e["name"].lower()]
     # The device's span: first to last event on its streams (the idle gaps in between are the
@@ -68,7 +68,7 @@ def summarize(events: list[dict], steps: int, top: int) -> dict:
     by_name: dict[str, list[float]] = collections.defaultdict(list)
     for e in kernels:
         by_name[e["name"]].append(e.get("dur", 0.0))
-    streams = collections.Counter(threads.get((e["pid"], e["tid"]), str(e["tid"])) for e in kernels)
+    streams = collections.Counter(line_of(e) for e in kernels)
     d2h = [e for e in copies if any(t in e["name"].lower() for t in ("dtoh", "d2h", "devicetohost"))]
     total = sum(e.get("dur", 0.0) for e in kernels)
     return {
@@ -116,14 +116,9 @@ def main(argv=None) -> int:
     p.add_argument("--top", type=int, default=12, help="kernels listed by summed time")
     p.add_argument("--out", default="benchmarks/results/profile")
     args = p.parse_args(argv)
-    from manimorph_jax import scenes as scn
+    import diag_streams
 
-    for s in args.scenes:  # a bad name: one line, before any compile
-        robot, _, task = s.partition("_")
-        try:
-            scn.scene_name(robot, task)
-        except scn.SceneError as e:
-            p.error(f"--scenes {s}: {e}")
+    diag_streams.check_scenes(p, args.scenes)
     from manimorph_jax import xla_env
 
     xla_env.configure()

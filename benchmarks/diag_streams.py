@@ -40,6 +40,18 @@ VARIANTS = ("separate", "streams_rollout", "streams", "one")
 SUBSTEPS = 25
 
 
+def check_scenes(parser: argparse.ArgumentParser, scenes: list[str]) -> None:
+    """A bad `--scenes` name: one line naming it and the valid choices (before any compile)."""
+    from manimorph_jax import scenes as scn
+
+    for s in scenes:
+        robot, _, task = s.partition("_")
+        try:
+            scn.scene_name(robot, task)
+        except scn.SceneError as e:
+            parser.error(f"--scenes {s}: {e}")
+
+
 def _groups(scenes: list[str], batch: int):
     """[(mjx model, batched initial data, ctrl low, ctrl high)] per scene, at `batch` worlds."""
     import jax
@@ -64,6 +76,8 @@ def _groups(scenes: list[str], batch: int):
 def _programs(variant: str, groups, steps: int):
     """(list of (jitted fn, args)) whose calls, in order, run `steps` control steps of every
     group; each fn returns its groups' final datas."""
+    import contextlib
+
     import jax
     from jax.experimental.compute_on import compute_on
 
@@ -88,27 +102,26 @@ def _programs(variant: str, groups, steps: int):
     if variant == "separate":
         return [(jax.jit(lambda d, k, g=g: rollout(g[0], g[2], g[3], d, k)), (g[1], k))
                 for g, k in zip(groups, keys)]
-    # Per group: a jitted control step / rollout, the unit a stream annotation wraps.
-    ctl = [jax.jit(lambda d, k, g=g: control_step(g[0], g[2], g[3], d, k)) for g in groups]
-    whole = [jax.jit(lambda d, k, g=g: rollout(g[0], g[2], g[3], d, k)) for g in groups]
-
     def on_stream(i):
-        return compute_on(f"gpu_stream:{i + 1}")
+        return compute_on(f"gpu_stream:{i + 1}") if variant != "one" else contextlib.nullcontext()
 
+    # Per group: a jitted control step (one, streams) or rollout (streams_rollout), the unit a
+    # stream annotation wraps.
     if variant in ("one", "streams"):
+        ctl = [jax.jit(lambda d, k, g=g: control_step(g[0], g[2], g[3], d, k)) for g in groups]
+
         def all_steps(datas, keys):
             def body(ds, ks):  # ks[i]: group i's key for this step, as in its rollout's scan
                 out = []
                 for i, d in enumerate(ds):
-                    if variant == "streams":
-                        with on_stream(i):
-                            out.append(ctl[i](d, ks[i]))
-                    else:
+                    with on_stream(i):
                         out.append(ctl[i](d, ks[i]))
                 return tuple(out), None
             step_keys = jax.numpy.stack([jax.random.split(k, steps) for k in keys], axis=1)
             return jax.lax.scan(body, datas, step_keys)[0]
     elif variant == "streams_rollout":
+        whole = [jax.jit(lambda d, k, g=g: rollout(g[0], g[2], g[3], d, k)) for g in groups]
+
         def all_steps(datas, keys):
             out = []
             for i, (d, k) in enumerate(zip(datas, keys)):
@@ -174,14 +187,7 @@ def main(argv=None) -> int:
         res = child(args.child, args.scenes, args.batch, args.steps, args.single)
         print("RESULT " + json.dumps(res), flush=True)
         return 0
-    from manimorph_jax import scenes as scn
-
-    for s in args.scenes:  # a bad name: one line, before any process starts
-        robot, _, task = s.partition("_")
-        try:
-            scn.scene_name(robot, task)
-        except scn.SceneError as e:
-            p.error(f"--scenes {s}: {e}")
+    check_scenes(p, args.scenes)
     out = pathlib.Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     results = {}

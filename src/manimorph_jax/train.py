@@ -425,7 +425,8 @@ def train(
     # guessed to take as long as the setup so far took) and its episodes.
     eval_compile = (_EVAL_COMPILED.get(_eval_inputs(trainer, cfg, state)[0])
                     if trainer.evaluate is not None else None)
-    t_eval0, setup_s = time.monotonic(), time.monotonic() - t_start
+    t_eval0 = time.monotonic()
+    setup_s = t_eval0 - t_start
     try:
         it = start
         t_iter = time.monotonic()
