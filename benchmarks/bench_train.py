@@ -10,14 +10,17 @@ waited for (the groups' rollouts, then the update: where the iteration's time go
 rollouts' policy work alone (`policy_only_s`: the same policy calls without env steps), and, on the
 same env and device, a jitted scan of `unroll_length` env steps with zero actions (physics,
 observations, rewards: the bound the training loop cannot beat; skipped with trace workers, as it
-would trace the whole multi-env here: bench_env.py measures it). It prints a table and writes
-<out>.json and <out>.md.
+would trace the whole multi-env here: bench_env.py measures it). `--iterations 0` compiles and
+initialises only. Every row has the compile's CPU seconds in this process (`compile_cpu_s`, its
+threads' compiles; the trace workers' time is their own) and the cores that kept busy
+(`compile_cores`). It prints a table and writes <out>.json and <out>.md.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import platform
 import sys
 import time
@@ -79,14 +82,31 @@ def bench(cfg: config.ExperimentConfig, iterations: int, fused: bool = False) ->
         trainer = trainer._replace(fns=ppo.make_train_fns(
             trainer.env, trainer.nets, cfg.ppo, mesh=trainer.fns.mesh, donate=True, split=False))
     workers = 0 if fused else train.trace_workers(cfg, trainer)
-    t0 = time.perf_counter()
+    t0, cpu0 = time.perf_counter(), time.process_time()
     trainer.fns.compile(log=lambda msg: print(msg, flush=True),
                         remote=train.remote_build(cfg, trainer.env, workers) if workers else None)
     t_compile = time.perf_counter() - t0
+    # CPU seconds of this process (every thread: XLA compiles in threads here; the trace workers'
+    # time is their own) per second of the compile: how many cores the compile kept busy.
+    cpu_compile = time.process_time() - cpu0
     t0 = time.perf_counter()
     state = trainer.fns.init(jax.random.PRNGKey(cfg.seed))
     jax.block_until_ready(state)
     t_init = time.perf_counter() - t0
+    compiled = {
+        "num_envs": cfg.ppo.num_envs,
+        "unroll_length": cfg.ppo.unroll_length,
+        "programs": "fused" if fused else "split",
+        "trace_workers": workers,
+        "microbatches": trainer.fns.microbatches,
+        "reset_pool": trainer.fns.reset_pool,
+        "compile_s": round(t_compile, 2),
+        "compile_cpu_s": round(cpu_compile, 1),
+        "compile_cores": round(cpu_compile / max(t_compile, 1e-9), 2),
+        "init_s": round(t_init, 2),
+    }
+    if iterations == 0:  # compile (and init) only
+        return compiled
     t0 = time.perf_counter()
     state, _ = trainer.fns.iteration(state)
     jax.block_until_ready(state)
@@ -103,14 +123,7 @@ def bench(cfg: config.ExperimentConfig, iterations: int, fused: bool = False) ->
             phases[k] = phases.get(k, 0.0) + v / iterations
     steps = cfg.ppo.steps_per_iteration
     row = {
-        "num_envs": cfg.ppo.num_envs,
-        "unroll_length": cfg.ppo.unroll_length,
-        "programs": "fused" if fused else "split",
-        "trace_workers": workers,
-        "microbatches": trainer.fns.microbatches,
-        "reset_pool": trainer.fns.reset_pool,
-        "compile_s": round(t_compile, 2),
-        "init_s": round(t_init, 2),
+        **compiled,
         "first_iteration_s": round(t_first, 2),
         "iteration_s": round(t_iter, 4),
         "train_steps_per_s": round(steps / t_iter, 1),
@@ -138,12 +151,16 @@ def main(argv=None) -> int:
     p.add_argument("--exp", default="multi_osc")
     p.add_argument("--num-envs", default="1200,4800",
                    help="comma-separated world counts (multiples of the experiment's groups)")
-    p.add_argument("--iterations", type=int, default=5)
+    p.add_argument("--iterations", type=int, default=5,
+                   help="timed iterations after the first; 0: compile and init only")
     p.add_argument("--out", default="bench_train")
     p.add_argument("--fused", action="store_true",
                    help="one program per iteration (default: per-group rollouts + update, "
                         "compiled at once)")
     args, overrides = p.parse_known_args(argv)
+    if args.iterations < 0:
+        print(f"bench_train: --iterations must be >= 0, got {args.iterations}", file=sys.stderr)
+        return 2
     try:
         base = config.apply_overrides(config.get_experiment(args.exp), overrides)
         base = config.apply_overrides(base, ["--run.eval-episodes", "0"])
@@ -158,6 +175,11 @@ def main(argv=None) -> int:
         n = cfg.ppo.num_envs
         rows.append(bench(cfg, args.iterations, args.fused))
         r = rows[-1]
+        if args.iterations == 0:
+            print(f"{args.exp} B={n}: compile {r['compile_s']:.1f} s ({r['trace_workers']} trace "
+                  f"workers, {r['compile_cpu_s']:.0f} CPU s here, {r['compile_cores']:.1f} cores busy), "
+                  f"init {r['init_s']:.2f} s", flush=True)
+            continue
         env_part = (f"{r['env_steps_per_s']:,.0f} env-only steps/s, ratio {r['ratio_to_env']:.2f}, "
                     if "env_steps_per_s" in r else "")
         phase_part = (f"rollouts {r['phase_rollout_s']:.3f} s (policy alone {r['policy_only_s']:.3f} s) + "
@@ -171,13 +193,15 @@ def main(argv=None) -> int:
         "device": f"{device.platform} {getattr(device, 'device_kind', '')} x{len(jax.devices())}",
         "machine": logging_utils.machine_id(),
         "jax": jax.__version__,
+        "xla_flags": os.environ.get("XLA_FLAGS", ""),
         "python": platform.python_version(),
         "groups": [g.name for g in base.env.groups],
         "net": type(base.net).__name__,
     }
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(f"{args.out}.json").write_text(json.dumps({"meta": meta, "rows": rows}, indent=2) + "\n")
-    cols = ["num_envs", "programs", "trace_workers", "microbatches", "reset_pool", "compile_s", "init_s", "train_steps_per_s",
+    cols = ["num_envs", "programs", "trace_workers", "microbatches", "reset_pool", "compile_s",
+            "compile_cpu_s", "compile_cores", "init_s", "train_steps_per_s",
             "env_steps_per_s", "ratio_to_env", "iteration_s", "phase_rollout_s", "policy_only_s",
             "phase_update_s", "first_iteration_s"]
     md = [f"# bench_train: {args.exp} on {meta['device']} (jax {meta['jax']})", "",

@@ -29,6 +29,12 @@
 #            MULTI_ARGS="--run.eval-episodes 0" trains instead); the run's metrics.csv, config and
 #            eval_summary.json land in multi_run/; MULTI_ARGS adds overrides (not in the default
 #            set)                                                                  (T_MULTI=585)
+#   compile  bench_train.py --iterations 0 (multi_osc, 8196 worlds: the training's programs compiled,
+#            nothing run) once per XLA flag variant in COMPILE_VARIANTS (default "default
+#            autotune0"; also par1: --xla_gpu_force_compilation_parallelism=1, ptxas0:
+#            --xla_gpu_disable_gpuasm_optimizations=true), each cold (its own empty compile
+#            cache), each under T_COMPILE_EACH (default 270) s; bench_compile_<variant>.json/.md
+#            (compile s, CPU s, cores busy) (not in the default set)
 #   flags    diag_xla_flags.py: XLA flag variants vs compile time and speed (not in the default set) (T_FLAGS=570)
 #   streams  diag_streams.py: 3 groups' physics (683 worlds each) one after the other vs on several
 #            GPU streams (compute_on "gpu_stream:i"), each variant in its own process; STREAMS_ARGS
@@ -147,7 +153,21 @@ for s in $STAGES; do
                  --out "$OUT_DIR/streams" ;;
     profile) run profile "${T_PROFILE:-400}" $PY benchmarks/diag_profile.py ${PROFILE_ARGS:-} \
                  --out "$OUT_DIR/profile" ;;
+    compile) for v in ${COMPILE_VARIANTS:-default autotune0}; do
+                 case $v in
+                 default)   f="" ;;
+                 autotune0) f="--xla_gpu_autotune_level=0" ;;
+                 par1)      f="--xla_gpu_force_compilation_parallelism=1" ;;
+                 ptxas0)    f="--xla_gpu_disable_gpuasm_optimizations=true" ;;
+                 *) echo "unknown compile variant '$v'; valid: default autotune0 par1 ptxas0" >&2; exit 2 ;;
+                 esac
+                 cold=$(mktemp -d)
+                 XLA_FLAGS="${XLA_FLAGS:-} $f" JAX_COMPILATION_CACHE_DIR=$cold run "compile_$v" "${T_COMPILE_EACH:-270}" \
+                     $PY benchmarks/bench_train.py --exp multi_osc --num-envs 8196 --iterations 0 \
+                     ${TRAIN_ARGS:-} --out "$OUT_DIR/bench_compile_$v"
+                 rm -rf "$cold"
+             done ;;
     flags)   run flags "${T_FLAGS:-570}" $PY benchmarks/diag_xla_flags.py ${FLAGS_ARGS:-} --out "$OUT_DIR/xla_flags" ;;
-    *) echo "unknown stage '$s'; valid: physics env physref train trainphys eval lift multi flags streams profile fusion" >&2; exit 2 ;;
+    *) echo "unknown stage '$s'; valid: physics env physref train trainphys eval lift multi compile flags streams profile fusion" >&2; exit 2 ;;
     esac
 done
