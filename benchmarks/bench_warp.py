@@ -1,0 +1,201 @@
+"""Pure physics of the exported scenes under MuJoCo Warp (mujoco_warp), beside MJX's JAX backend.
+
+    python benchmarks/bench_warp.py [--scenes Sawyer_Lift IIWA_Door Jaco_Wipe]
+        [--batches 1024 4096 16384] [--steps 25] [--device cuda:0] [--out DIR]
+
+The question it answers (issue 2): MJX's JAX backend tops out near 1M physics steps/s at 16384
+worlds on one H100 for these scenes (BENCHMARKS.md, "Pure physics"), half the 2M target. Does
+MuJoCo's Warp backend, on the same exported scenes with the envs' solver settings, reach it?
+It runs bench_physics.py's workload: from the scene's keyframe with 1e-3 rad of joint noise
+per world, a gravity-compensation hold (arm torque = qfrc_bias, clipped to the control range;
+gripper servos hold their initial opening) set by a small Warp kernel before every
+`mujoco_warp.step`; Newton solver at the envs' caps (8 / 8 iterations) and tolerance (1e-6).
+`steps` steps are captured in one CUDA graph and the graph is launched (after a warm-up launch)
+`--repeats` times; physics steps/s = worlds x steps / seconds per launch. Also recorded: the
+first step's wall time (Warp's kernel compile, cached on disk afterwards), the graph capture
+time, the largest active contact count (nacon), whether any qpos went NaN, and, before the
+timing, world 0's qpos after 10 steps against C MuJoCo's (float64) from the same state and
+control. On a CPU (no CUDA
+driver) it runs Warp's CPU device: a check of the code path, not of speed.
+
+Imports no JAX. Writes DIR/warp.json after every scene and a table on stdout.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import pathlib
+import platform
+import sys
+import time
+
+import numpy as np
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+CHECK_STEPS = 10  # steps compared with C MuJoCo (world 0) before timing
+SOLVER = {"iterations": 8, "ls_iterations": 8, "tolerance": 1e-6}  # env.SOLVER_CAPS, SOLVER_TOLERANCE
+
+
+def load(scene: str):
+    """(MjModel, arm actuator ids, arm dof addresses, arm qpos addresses, gripper actuator ids)
+    from assets/ and its manifest, without importing the package (no JAX)."""
+    import mujoco
+
+    manifest = json.loads((ROOT / "assets" / "manifest.json").read_text())["scenes"]
+    if scene not in manifest:
+        raise SystemExit(f"bench_warp: unknown scene {scene!r}; valid: {', '.join(sorted(manifest))}")
+    entry = manifest[scene]
+    m = mujoco.MjModel.from_xml_path(str(ROOT / "assets" / entry["file"]))
+    for k, v in SOLVER.items():
+        setattr(m.opt, k, v)
+
+    def ids(kind, names):
+        return np.array([mujoco.mj_name2id(m, kind, n) for n in names], np.int32)
+
+    arm_act = ids(mujoco.mjtObj.mjOBJ_ACTUATOR, entry["arm_actuators"])
+    arm_jnt = ids(mujoco.mjtObj.mjOBJ_JOINT, entry["arm_joints"])
+    grip_act = ids(mujoco.mjtObj.mjOBJ_ACTUATOR, entry["gripper_actuators"])
+    return m, arm_act, m.jnt_dofadr[arm_jnt].astype(np.int32), m.jnt_qposadr[arm_jnt].astype(np.int32), grip_act
+
+
+def bench_scene(scene: str, batches: list[int], steps: int, repeats: int, device: str,
+                seed: int) -> dict:
+    import mujoco
+    import warp as wp
+
+    import mujoco_warp as mjw
+
+    m, arm_act, arm_dof, arm_qpos, grip_act = load(scene)
+    d0 = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, d0, 0)
+    mujoco.mj_forward(m, d0)
+    grip = d0.actuator_length[grip_act].astype(np.float32)
+    lo, hi = m.actuator_ctrlrange[arm_act].T.astype(np.float32)
+    res = {"scene": scene, "nq": int(m.nq), "nv": int(m.nv), "ngeom": int(m.ngeom),
+           "npair": int(m.npair), "rows": []}
+
+    @wp.kernel
+    def hold(qfrc_bias: wp.array2d(dtype=float), ctrl: wp.array2d(dtype=float),
+             act: wp.array(dtype=int), dof: wp.array(dtype=int), lo: wp.array(dtype=float),
+             hi: wp.array(dtype=float)):
+        w, i = wp.tid()
+        ctrl[w, act[i]] = wp.clamp(qfrc_bias[w, dof[i]], lo[i], hi[i])
+
+    with wp.ScopedDevice(device):
+        t = time.perf_counter()
+        mw = mjw.put_model(m)
+        res["put_model_s"] = time.perf_counter() - t
+        act, dof = wp.array(arm_act, dtype=int), wp.array(arm_dof, dtype=int)
+        lo_w, hi_w = wp.array(lo, dtype=float), wp.array(hi, dtype=float)
+        for b in batches:
+            rng = np.random.default_rng(seed)
+            dw = mjw.put_data(m, d0, nworld=b)
+            qpos = np.tile(d0.qpos, (b, 1)).astype(np.float32)
+            qpos[:, arm_qpos] += 1e-3 * rng.standard_normal((b, len(arm_qpos))).astype(np.float32)
+            ctrl = np.tile(d0.ctrl, (b, 1)).astype(np.float32)
+            ctrl[:, grip_act] = grip
+            wp.copy(dw.qpos, wp.array(qpos, dtype=float))
+            wp.copy(dw.ctrl, wp.array(ctrl, dtype=float))
+
+            def one_step():
+                wp.launch(hold, dim=(b, len(arm_act)), inputs=[dw.qfrc_bias, dw.ctrl, act, dof, lo_w, hi_w])
+                mjw.step(mw, dw)
+
+            t = time.perf_counter()
+            mjw.forward(mw, dw)
+            one_step()
+            wp.synchronize()
+            first = time.perf_counter() - t
+            for _ in range(CHECK_STEPS - 1):
+                one_step()
+            # The same steps in C MuJoCo (float64) from world 0's initial state: the same physics?
+            dc = mujoco.MjData(m)
+            mujoco.mj_resetDataKeyframe(m, dc, 0)
+            dc.qpos[:] = qpos[0]
+            dc.ctrl[:] = ctrl[0]
+            mujoco.mj_forward(m, dc)
+            for _ in range(CHECK_STEPS):
+                dc.ctrl[arm_act] = np.clip(dc.qfrc_bias[arm_dof], lo, hi)
+                mujoco.mj_step(m, dc)
+            row = {"batch": b, "first_step_s": first,
+                   "check_qpos_max_abs_diff": float(np.abs(dw.qpos.numpy()[0] - dc.qpos).max())}
+            if wp.get_device().is_cuda:
+                t = time.perf_counter()
+                with wp.ScopedCapture() as cap:
+                    for _ in range(steps):
+                        one_step()
+                row["capture_s"] = time.perf_counter() - t
+
+                def launch():
+                    wp.capture_launch(cap.graph)
+            else:
+                def launch():
+                    for _ in range(steps):
+                        one_step()
+            launch()
+            wp.synchronize()
+            times = []
+            for _ in range(repeats):
+                t = time.perf_counter()
+                launch()
+                wp.synchronize()
+                times.append(time.perf_counter() - t)
+            dt = float(np.median(times))
+            q = dw.qpos.numpy()
+            row.update({"s_per_launch": dt, "steps": steps, "physics_steps_per_s": b * steps / dt,
+                        "nacon_max": int(dw.nacon.numpy().max()) if hasattr(dw, "nacon") else None,
+                        "nan_worlds": int(np.isnan(q).any(axis=1).sum())})
+            res["rows"].append(row)
+            print(json.dumps({"scene": scene, **row}), flush=True)
+            del dw
+    return res
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--scenes", nargs="+", default=["Sawyer_Lift", "IIWA_Door", "Jaco_Wipe"])
+    p.add_argument("--batches", nargs="+", type=int, default=[1024, 4096, 16384])
+    p.add_argument("--steps", type=int, default=25, help="steps per captured graph")
+    p.add_argument("--repeats", type=int, default=3)
+    p.add_argument("--device", default=None, help="warp device (default: cuda:0 where present, else cpu)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", default="benchmarks/results/warp")
+    args = p.parse_args(argv)
+    for s in args.scenes:
+        load(s)  # a bad name fails here, before Warp starts
+    import mujoco
+    import warp as wp
+
+    wp.init()
+    device = args.device or ("cuda:0" if wp.get_cuda_device_count() else "cpu")
+    out = pathlib.Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    meta = {"command": " ".join([pathlib.Path(sys.argv[0]).name] + (argv if argv is not None else sys.argv[1:])),
+            "device": device, "device_name": str(wp.get_device(device).name), "warp": wp.__version__,
+            "mujoco": mujoco.__version__, "python": platform.python_version(), "solver": SOLVER}
+    try:
+        import mujoco_warp
+        meta["mujoco_warp"] = getattr(mujoco_warp, "__version__", "?")
+    except ImportError as e:
+        raise SystemExit(f"bench_warp: {e}")
+    results = {"meta": meta, "scenes": []}
+    for s in args.scenes:
+        try:
+            results["scenes"].append(bench_scene(s, args.batches, args.steps, args.repeats, device, args.seed))
+        except Exception as e:  # a scene Warp cannot run is reported, the rest still run
+            results["scenes"].append({"scene": s, "error": f"{type(e).__name__}: {e}"})
+            print(f"{s}: {type(e).__name__}: {e}", flush=True)
+        (out / "warp.json").write_text(json.dumps(results, indent=2) + "\n")
+    print(f"{'scene':<14} {'batch':>6} {'phys steps/s':>13} {'first step s':>13} {'nacon max':>10} "
+          f"{'NaN worlds':>10} {'qpos vs C':>10}")
+    for r in results["scenes"]:
+        for row in r.get("rows", []):
+            print(f"{r['scene']:<14} {row['batch']:>6} {row['physics_steps_per_s']:>13,.0f} "
+                  f"{row['first_step_s']:>13.1f} {str(row['nacon_max']):>10} {row['nan_worlds']:>10} "
+                  f"{row['check_qpos_max_abs_diff']:>10.1e}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
