@@ -1,7 +1,7 @@
 """Pure physics of the exported scenes under MuJoCo Warp (mujoco_warp), beside MJX's JAX backend.
 
     python benchmarks/bench_warp.py [--scenes Sawyer_Lift IIWA_Door Jaco_Wipe]
-        [--batches 1024 4096 16384] [--steps 25] [--device cuda:0] [--out DIR]
+        [--batches 1024 4096 16384] [--steps 25] [--apis native jax] [--device cuda:0] [--out DIR]
 
 The question it answers (issue 2): MJX's JAX backend tops out near 1M physics steps/s at 16384
 worlds on one H100 for these scenes (BENCHMARKS.md, "Pure physics"), half the 2M target. Does
@@ -152,6 +152,70 @@ def bench_scene(scene: str, batches: list[int], steps: int, repeats: int, device
     return res
 
 
+def bench_scene_jax(scene: str, batches: list[int], steps: int, repeats: int, seed: int,
+                    contacts_per_world: int, njmax: int) -> dict:
+    """The same workload through JAX: MJX's Warp implementation (`mjx.put_model(impl="warp")`,
+    its vendored mujoco_warp behind an XLA FFI call) in a jitted lax.scan of vmapped
+    hold + mjx.step, as the envs would run it. Compile = the first call's wall time (XLA and
+    Warp's kernels)."""
+    import jax
+    import jax.numpy as jnp
+    import mujoco
+    from mujoco import mjx
+
+    m, arm_act, arm_dof, arm_qpos, grip_act = load(scene)
+    d0 = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, d0, 0)
+    mujoco.mj_forward(m, d0)
+    grip = jnp.asarray(d0.actuator_length[grip_act], jnp.float32)
+    lo, hi = (jnp.asarray(x, jnp.float32) for x in m.actuator_ctrlrange[arm_act].T)
+    mx = mjx.put_model(m, impl="warp")
+    res = {"scene": scene, "api": "jax", "contacts_per_world": contacts_per_world, "njmax": njmax,
+           "rows": []}
+
+    def body(d, _):
+        tau = jnp.clip(d.qfrc_bias[arm_dof], lo, hi)
+        return mjx.step(mx, d.replace(ctrl=d.ctrl.at[arm_act].set(tau))), None
+
+    for b in batches:
+        dw = mjx.make_data(m, impl="warp", naconmax=b * contacts_per_world, njmax=njmax)
+        rng = np.random.default_rng(seed)
+        qpos = np.tile(d0.qpos, (b, 1)).astype(np.float32)
+        qpos[:, arm_qpos] += 1e-3 * rng.standard_normal((b, len(arm_qpos))).astype(np.float32)
+        ctrl = np.tile(d0.ctrl, (b, 1)).astype(np.float32)
+        ctrl[:, grip_act] = np.asarray(grip)
+        db = jax.vmap(lambda q, c: dw.replace(qpos=q, ctrl=c))(jnp.asarray(qpos), jnp.asarray(ctrl))
+        run = jax.jit(jax.vmap(lambda d: jax.lax.scan(body, d, None, length=steps)[0]))
+        check = jax.jit(jax.vmap(lambda d: jax.lax.scan(body, d, None, length=CHECK_STEPS)[0]))
+        t = time.perf_counter()
+        first = jax.block_until_ready(check(db))
+        row = {"batch": b, "first_step_s": time.perf_counter() - t}
+        dc = mujoco.MjData(m)
+        mujoco.mj_resetDataKeyframe(m, dc, 0)
+        dc.qpos[:], dc.ctrl[:] = qpos[0], ctrl[0]
+        mujoco.mj_forward(m, dc)
+        for _ in range(CHECK_STEPS):
+            dc.ctrl[arm_act] = np.clip(dc.qfrc_bias[arm_dof], np.asarray(lo), np.asarray(hi))
+            mujoco.mj_step(m, dc)
+        row["check_qpos_max_abs_diff"] = float(np.abs(np.asarray(first.qpos[0]) - dc.qpos).max())
+        t = time.perf_counter()
+        x = jax.block_until_ready(run(first))
+        row["compile_s"] = time.perf_counter() - t
+        times = []
+        for _ in range(repeats):
+            t = time.perf_counter()
+            x = jax.block_until_ready(run(x))
+            times.append(time.perf_counter() - t)
+        dt = float(np.median(times))
+        q = np.asarray(x.qpos)
+        row.update({"s_per_launch": dt, "steps": steps, "physics_steps_per_s": b * steps / dt,
+                    "nacon_max": None, "nan_worlds": int(np.isnan(q).any(axis=1).sum())})
+        res["rows"].append(row)
+        print(json.dumps({"scene": scene, "api": "jax", **row}), flush=True)
+        del db, x, first
+    return res
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--scenes", nargs="+", default=["Sawyer_Lift", "IIWA_Door", "Jaco_Wipe"])
@@ -160,6 +224,12 @@ def main(argv=None) -> int:
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--device", default=None, help="warp device (default: cuda:0 where present, else cpu)")
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--apis", nargs="+", default=["native", "jax"], choices=["native", "jax"],
+                   help="native: mujoco_warp with a captured CUDA graph; jax: MJX's impl='warp' "
+                        "under jax.jit/vmap")
+    p.add_argument("--contacts-per-world", type=int, default=32,
+                   help="jax api: naconmax = worlds x this (the envs' contact cap is 32)")
+    p.add_argument("--njmax", type=int, default=256, help="jax api: constraint rows per world")
     p.add_argument("--out", default="benchmarks/results/warp")
     args = p.parse_args(argv)
     for s in args.scenes:
@@ -180,18 +250,23 @@ def main(argv=None) -> int:
     except ImportError as e:
         raise SystemExit(f"bench_warp: {e}")
     results = {"meta": meta, "scenes": []}
-    for s in args.scenes:
-        try:
-            results["scenes"].append(bench_scene(s, args.batches, args.steps, args.repeats, device, args.seed))
-        except Exception as e:  # a scene Warp cannot run is reported, the rest still run
-            results["scenes"].append({"scene": s, "error": f"{type(e).__name__}: {e}"})
-            print(f"{s}: {type(e).__name__}: {e}", flush=True)
-        (out / "warp.json").write_text(json.dumps(results, indent=2) + "\n")
-    print(f"{'scene':<14} {'batch':>6} {'phys steps/s':>13} {'first step s':>13} {'nacon max':>10} "
+    for s in args.scenes:  # both apis per scene: a run cut short keeps the pair
+        for api in args.apis:
+            try:
+                results["scenes"].append(
+                    {"api": "native", **bench_scene(s, args.batches, args.steps, args.repeats, device, args.seed)}
+                    if api == "native" else
+                    bench_scene_jax(s, args.batches, args.steps, args.repeats, args.seed,
+                                    args.contacts_per_world, args.njmax))
+            except Exception as e:  # a scene Warp cannot run is reported, the rest still run
+                results["scenes"].append({"scene": s, "api": api, "error": f"{type(e).__name__}: {e}"})
+                print(f"{s} ({api}): {type(e).__name__}: {e}", flush=True)
+            (out / "warp.json").write_text(json.dumps(results, indent=2) + "\n")
+    print(f"{'scene':<14} {'api':<7} {'batch':>6} {'phys steps/s':>13} {'first step s':>13} {'nacon max':>10} "
           f"{'NaN worlds':>10} {'qpos vs C':>10}")
     for r in results["scenes"]:
         for row in r.get("rows", []):
-            print(f"{r['scene']:<14} {row['batch']:>6} {row['physics_steps_per_s']:>13,.0f} "
+            print(f"{r['scene']:<14} {r['api']:<7} {row['batch']:>6} {row['physics_steps_per_s']:>13,.0f} "
                   f"{row['first_step_s']:>13.1f} {str(row['nacon_max']):>10} {row['nan_worlds']:>10} "
                   f"{row['check_qpos_max_abs_diff']:>10.1e}")
     return 0

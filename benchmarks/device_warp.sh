@@ -14,7 +14,8 @@
 #   bash benchmarks/device_warp.sh run      device call 2 on the same warm machine (carry
 #                                           .warp/part_b and .warp/slim.tar.xz; .whl's wheels
 #                                           installed by an earlier device_run.sh call): unpacks
-#                                           into /tmp/wsite, runs bench_warp.py (WARP_ARGS), then
+#                                           into /tmp/wsite, runs bench_warp.py (WARP_ARGS; native
+#                                           mujoco_warp and MJX's impl="warp" under JAX), then
 #                                           MJX's JAX backend on the same scenes and batch in the
 #                                           same call (bench_physics.py, the envs' contact cap;
 #                                           MJX_ARGS, T_MJX), results in $OUT/res
@@ -57,11 +58,13 @@ run)
     export PYTHONPATH=/tmp/site:/tmp/wsite:$PWD/src PYTHONUNBUFFERED=1
     nvidia-smi --query-gpu=name,driver_version --format=csv,noheader | tee "$RES/gpu.txt"
     t0=$SECONDS
-    timeout "${T_WARP:-330}" python3 benchmarks/bench_warp.py ${WARP_ARGS:-} --out "$RES" > "$RES/warp.log" 2>&1
+    # JAX (the jax api) takes a fraction of the GPU's memory, leaving the rest to Warp's own arrays.
+    XLA_PYTHON_CLIENT_MEM_FRACTION=${XLA_PYTHON_CLIENT_MEM_FRACTION:-0.5} \
+        timeout "${T_WARP:-380}" python3 benchmarks/bench_warp.py ${WARP_ARGS:-} --out "$RES" > "$RES/warp.log" 2>&1
     echo "bench_warp rc $? after $((SECONDS - t0)) s"
     grep -v "^Module" "$RES/warp.log" | tail -20
     t0=$SECONDS
-    timeout "${T_MJX:-200}" python3 benchmarks/bench_physics.py --batches 16384 --steps 25 --c-steps 200 \
+    timeout "${T_MJX:-170}" python3 benchmarks/bench_physics.py --batches 16384 --steps 25 --c-steps 200 \
         --compile-threads 16 --max-contact-points 32 ${MJX_ARGS:---scenes Sawyer_Lift} --out "$RES/mjx" > "$RES/mjx.log" 2>&1
     echo "bench_physics rc $? after $((SECONDS - t0)) s"
     tail -8 "$RES/mjx.log" ;;
