@@ -73,13 +73,30 @@ def _groups(scenes: list[str], batch: int):
     return out
 
 
+def on_stream(fn, stream: int):
+    """`fn` with its computation annotated to GPU stream `stream` (XLA's stream annotation),
+    under either spelling of jax.experimental.compute_on: a context manager taking the compute
+    type (jax 0.10) or, from jax 0.11, a function wrapper taking `compute_type` and
+    `out_memory_spaces` (session 23's H200 call failed on the old spelling)."""
+    import inspect
+
+    import jax
+    from jax.experimental import compute_on as co
+
+    ctype = f"gpu_stream:{stream}"
+    if "out_memory_spaces" in inspect.signature(co.compute_on).parameters:
+        return co.compute_on(fn, compute_type=ctype, out_memory_spaces=jax.memory.Space.Device)
+
+    def wrapped(*args):
+        with co.compute_on(ctype):
+            return fn(*args)
+    return wrapped
+
+
 def _programs(variant: str, groups, steps: int):
     """(list of (jitted fn, args)) whose calls, in order, run `steps` control steps of every
     group; each fn returns its groups' final datas."""
-    import contextlib
-
     import jax
-    from jax.experimental.compute_on import compute_on
 
     from manimorph_jax.controllers import step_fn
 
@@ -102,32 +119,29 @@ def _programs(variant: str, groups, steps: int):
     if variant == "separate":
         return [(jax.jit(lambda d, k, g=g: rollout(g[0], g[2], g[3], d, k)), (g[1], k))
                 for g, k in zip(groups, keys)]
-    def on_stream(i):
-        return compute_on(f"gpu_stream:{i + 1}") if variant != "one" else contextlib.nullcontext()
+    def annotated(fns):  # group i's unit on stream i + 1 (variant one: no annotation)
+        return fns if variant == "one" else [on_stream(f, i + 1) for i, f in enumerate(fns)]
 
     # Per group: a jitted control step (one, streams) or rollout (streams_rollout), the unit a
     # stream annotation wraps.
     if variant in ("one", "streams"):
-        ctl = [jax.jit(lambda d, k, g=g: control_step(g[0], g[2], g[3], d, k)) for g in groups]
+        ctl = annotated([jax.jit(lambda d, k, g=g: control_step(g[0], g[2], g[3], d, k))
+                         for g in groups])
 
         def all_steps(datas, keys):
             def body(ds, ks):  # ks[i]: group i's key for this step, as in its rollout's scan
                 out = []
                 for i, d in enumerate(ds):
-                    with on_stream(i):
-                        out.append(ctl[i](d, ks[i]))
+                    out.append(ctl[i](d, ks[i]))
                 return tuple(out), None
             step_keys = jax.numpy.stack([jax.random.split(k, steps) for k in keys], axis=1)
             return jax.lax.scan(body, datas, step_keys)[0]
     elif variant == "streams_rollout":
-        whole = [jax.jit(lambda d, k, g=g: rollout(g[0], g[2], g[3], d, k)) for g in groups]
+        whole = annotated([jax.jit(lambda d, k, g=g: rollout(g[0], g[2], g[3], d, k))
+                           for g in groups])
 
         def all_steps(datas, keys):
-            out = []
-            for i, (d, k) in enumerate(zip(datas, keys)):
-                with on_stream(i):
-                    out.append(whole[i](d, k))
-            return tuple(out)
+            return tuple(whole[i](d, k) for i, (d, k) in enumerate(zip(datas, keys)))
     else:
         raise ValueError(f"unknown variant {variant!r}; valid choices: {', '.join(VARIANTS)}")
     return [(jax.jit(all_steps), (tuple(g[1] for g in groups), keys))]

@@ -162,7 +162,8 @@ for s in $STAGES; do
                  *) echo "unknown compile variant '$v'; valid: default autotune0 par1 ptxas0" >&2; exit 2 ;;
                  esac
                  cold=$(mktemp -d)
-                 XLA_FLAGS="${XLA_FLAGS:-} $f" JAX_COMPILATION_CACHE_DIR=$cold run "compile_$v" "${T_COMPILE_EACH:-270}" \
+                 # (no padding space: XLA reads an XLA_FLAGS that does not start with -- as a file name)
+                 XLA_FLAGS=$(echo ${XLA_FLAGS:-} $f) JAX_COMPILATION_CACHE_DIR=$cold run "compile_$v" "${T_COMPILE_EACH:-270}" \
                      $PY benchmarks/bench_train.py --exp multi_osc --num-envs 8196 --iterations 0 \
                      ${TRAIN_ARGS:-} --out "$OUT_DIR/bench_compile_$v"
                  rm -rf "$cold"
