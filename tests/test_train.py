@@ -418,3 +418,6 @@ def test_bench_train_refuses_a_world_count_the_groups_do_not_split(capsys):
     assert bench.main(["--exp", "multi_osc", "--num-envs", "8196,8192", "--iterations", "1"]) == 2
     err = capsys.readouterr().err.strip()
     assert _one_line(err) and "multiple of the 12 env groups" in err, err
+    assert bench.main(["--exp", "multi_osc", "--iterations", "-1"]) == 2  # 0 means compile only
+    err = capsys.readouterr().err.strip()
+    assert _one_line(err) and "--iterations must be >= 0, got -1" in err, err
