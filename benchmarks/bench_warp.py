@@ -156,8 +156,8 @@ def bench_scene_jax(scene: str, batches: list[int], steps: int, repeats: int, se
                     contacts_per_world: int, njmax: int) -> dict:
     """The same workload through JAX: MJX's Warp implementation (`mjx.put_model(impl="warp")`,
     its vendored mujoco_warp behind an XLA FFI call) in a jitted lax.scan of vmapped
-    hold + mjx.step, as the envs would run it. Compile = the first call's wall time (XLA and
-    Warp's kernels)."""
+    hold + mjx.step, as the envs would run it, from a vmapped mjx.forward of the initial state.
+    Compile = the first call's wall time (XLA and Warp's kernels)."""
     import jax
     import jax.numpy as jnp
     import mujoco
@@ -184,7 +184,10 @@ def bench_scene_jax(scene: str, batches: list[int], steps: int, repeats: int, se
         qpos[:, arm_qpos] += 1e-3 * rng.standard_normal((b, len(arm_qpos))).astype(np.float32)
         ctrl = np.tile(d0.ctrl, (b, 1)).astype(np.float32)
         ctrl[:, grip_act] = np.asarray(grip)
-        db = jax.vmap(lambda q, c: dw.replace(qpos=q, ctrl=c))(jnp.asarray(qpos), jnp.asarray(ctrl))
+        # A forward first, as the native path's (and C MuJoCo's), so the first hold torque is
+        # the state's (session 23's H200 run, before this: 1-4e-4 rad off C after 10 steps).
+        db = jax.jit(jax.vmap(lambda q, c: mjx.forward(mx, dw.replace(qpos=q, ctrl=c))))(
+            jnp.asarray(qpos), jnp.asarray(ctrl))
         run = jax.jit(jax.vmap(lambda d: jax.lax.scan(body, d, None, length=steps)[0]))
         check = jax.jit(jax.vmap(lambda d: jax.lax.scan(body, d, None, length=CHECK_STEPS)[0]))
         t = time.perf_counter()
