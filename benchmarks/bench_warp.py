@@ -2,6 +2,7 @@
 
     python benchmarks/bench_warp.py [--scenes Sawyer_Lift IIWA_Door Jaco_Wipe]
         [--batches 1024 4096 16384] [--steps 25] [--apis native jax] [--device cuda:0] [--out DIR]
+        [--groups-batch 683 [--groups-steps 20]]
 
 The question it answers (issue 2): MJX's JAX backend tops out near 1M physics steps/s at 16384
 worlds on one H100 for these scenes (BENCHMARKS.md, "Pure physics"), half the 2M target. Does
@@ -219,10 +220,81 @@ def bench_scene_jax(scene: str, batches: list[int], steps: int, repeats: int, se
     return res
 
 
+def bench_groups_jax(scenes: list[str], batch: int, control_steps: int, substeps: int,
+                     repeats: int, seed: int, contacts_per_world: int, njmax: int) -> dict:
+    """The multi-env's pure-physics bound under MJX's Warp implementation: every scene as one
+    group of `batch` worlds, `control_steps` control steps of `substeps` mjx.step each under a
+    uniform random ctrl over each actuator's range, drawn per world and control step (the
+    workload of bench_env.py --physics-only, the `physref` stage, but from the keyframe with
+    1e-3 rad of joint noise rather than the envs' resets). The groups' programs are compiled and
+    run once, then dispatched back to back `repeats` times (as the trainer runs its groups):
+    env steps/s = groups x batch x control_steps / seconds per round."""
+    import jax
+    import jax.numpy as jnp
+    import mujoco
+    from mujoco import mjx
+
+    progs, per_group = [], []
+    for i, scene in enumerate(scenes):
+        m, _, _, arm_qpos, _ = load(scene)
+        d0 = mujoco.MjData(m)
+        mujoco.mj_resetDataKeyframe(m, d0, 0)
+        mx = mjx.put_model(m, impl="warp")
+        dw = mjx.make_data(m, impl="warp", naconmax=batch * contacts_per_world, njmax=njmax)
+        lo, hi = (jnp.asarray(x, jnp.float32) for x in m.actuator_ctrlrange.T)
+        rng = np.random.default_rng(seed + i)
+        qpos = np.tile(d0.qpos, (batch, 1)).astype(np.float32)
+        qpos[:, arm_qpos] += 1e-3 * rng.standard_normal((batch, len(arm_qpos))).astype(np.float32)
+        db = jax.jit(jax.vmap(lambda q, dw=dw, mx=mx: mjx.forward(mx, dw.replace(qpos=q))))(
+            jnp.asarray(qpos))
+
+        def rollout(d, key, mx=mx, lo=lo, hi=hi, nu=m.nu):
+            def body(d, k):
+                d = d.replace(ctrl=jax.random.uniform(k, (nu,), minval=lo, maxval=hi))
+                return jax.lax.fori_loop(0, substeps, lambda _, d: mjx.step(mx, d), d), None
+            return jax.lax.scan(body, d, jax.random.split(key, control_steps))[0]
+
+        run = jax.jit(jax.vmap(rollout))
+        keys = jax.random.split(jax.random.PRNGKey(seed + i), batch)
+        t = time.perf_counter()
+        db = jax.block_until_ready(run(db, keys))
+        first = time.perf_counter() - t
+        t = time.perf_counter()
+        db = jax.block_until_ready(run(db, keys))
+        alone = time.perf_counter() - t
+        progs.append([run, db, keys])
+        per_group.append({"scene": scene, "first_call_s": first, "alone_s": alone,
+                          "alone_env_steps_per_s": batch * control_steps / alone,
+                          "nan_worlds": int(np.isnan(np.asarray(db.qpos)).any(axis=1).sum())})
+        print(json.dumps({"group": scene, **per_group[-1]}), flush=True)
+    rounds = []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        for p in progs:  # dispatched back to back, waited for once
+            p[1] = p[0](p[1], p[2])
+        jax.block_until_ready([p[1] for p in progs])
+        rounds.append(time.perf_counter() - t)
+    dt = float(np.median(rounds))
+    res = {"api": "jax", "groups": scenes, "batch_per_group": batch, "control_steps": control_steps,
+           "substeps": substeps, "s_per_round": dt,
+           "env_steps_per_s": len(scenes) * batch * control_steps / dt,
+           "physics_steps_per_s": len(scenes) * batch * control_steps * substeps / dt,
+           "nan_worlds": sum(int(np.isnan(np.asarray(p[1].qpos)).any(axis=1).sum()) for p in progs),
+           "per_group": per_group}
+    print(json.dumps({k: v for k, v in res.items() if k != "per_group"}), flush=True)
+    return res
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--scenes", nargs="+", default=["Sawyer_Lift", "IIWA_Door", "Jaco_Wipe"])
-    p.add_argument("--batches", nargs="+", type=int, default=[1024, 4096, 16384])
+    p.add_argument("--batches", nargs="*", type=int, default=[1024, 4096, 16384],
+                   help="per-scene batch sizes (none: skip the per-scene runs)")
+    p.add_argument("--groups-batch", type=int, default=0,
+                   help="also run the scenes as the multi-env's groups of this many worlds each, "
+                        "back to back under random ctrl, through JAX (bench_groups_jax; e.g. 683)")
+    p.add_argument("--groups-steps", type=int, default=20, help="control steps per group round")
+    p.add_argument("--substeps", type=int, default=25, help="physics steps per control step (groups)")
     p.add_argument("--steps", type=int, default=25, help="steps per captured graph")
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--device", default=None, help="warp device (default: cuda:0 where present, else cpu)")
@@ -253,7 +325,7 @@ def main(argv=None) -> int:
     except ImportError as e:
         raise SystemExit(f"bench_warp: {e}")
     results = {"meta": meta, "scenes": []}
-    for s in args.scenes:  # both apis per scene: a run cut short keeps the pair
+    for s in args.scenes if args.batches else []:  # both apis per scene: a run cut short keeps the pair
         for api in args.apis:
             try:
                 results["scenes"].append(
@@ -265,6 +337,15 @@ def main(argv=None) -> int:
                 results["scenes"].append({"scene": s, "api": api, "error": f"{type(e).__name__}: {e}"})
                 print(f"{s} ({api}): {type(e).__name__}: {e}", flush=True)
             (out / "warp.json").write_text(json.dumps(results, indent=2) + "\n")
+    if args.groups_batch:
+        try:
+            results["groups"] = bench_groups_jax(args.scenes, args.groups_batch, args.groups_steps,
+                                                 args.substeps, args.repeats, args.seed,
+                                                 args.contacts_per_world, args.njmax)
+        except Exception as e:
+            results["groups"] = {"error": f"{type(e).__name__}: {e}"}
+            print(f"groups: {type(e).__name__}: {e}", flush=True)
+        (out / "warp.json").write_text(json.dumps(results, indent=2) + "\n")
     print(f"{'scene':<14} {'api':<7} {'batch':>6} {'phys steps/s':>13} {'first step s':>13} {'nacon max':>10} "
           f"{'NaN worlds':>10} {'qpos vs C':>10}")
     for r in results["scenes"]:
@@ -272,6 +353,11 @@ def main(argv=None) -> int:
             print(f"{r['scene']:<14} {r['api']:<7} {row['batch']:>6} {row['physics_steps_per_s']:>13,.0f} "
                   f"{row['first_step_s']:>13.1f} {str(row['nacon_max']):>10} {row['nan_worlds']:>10} "
                   f"{row['check_qpos_max_abs_diff']:>10.1e}")
+    g = results.get("groups")
+    if g and "error" not in g:
+        print(f"{len(g['groups'])} groups x {g['batch_per_group']} worlds back to back (MJX impl=warp, "
+              f"random ctrl): {g['env_steps_per_s']:,.0f} env steps/s, {g['physics_steps_per_s']:,.0f} "
+              f"physics steps/s, {g['nan_worlds']} NaN worlds")
     return 0
 
 
