@@ -1,5 +1,6 @@
 """XLA flags that entry points (CLIs, benchmarks, tests) set before JAX starts its backends,
-and `compile_all`, which compiles several lowered programs at once.
+`physics_compiler_options` (per-program compile options for the physics-bound programs) and
+`compile_all`, which compiles several lowered programs at once.
 
 Library modules never call `configure` at import time (STYLE.md); `main()` functions do, first.
 """
