@@ -16,8 +16,8 @@ gripper servos hold their initial opening) set by a small Warp kernel before eve
 first step's wall time (Warp's kernel compile, cached on disk afterwards), the graph capture
 time, the largest active contact count (nacon), whether any qpos went NaN, and, before the
 timing, world 0's qpos after 10 steps against C MuJoCo's (float64) from the same state and
-control. On a CPU (no CUDA
-driver) it runs Warp's CPU device: a check of the code path, not of speed.
+control. On a CPU (no CUDA driver) it runs Warp's CPU device: a check of the code path, not of
+speed.
 
 Imports no JAX. Writes DIR/warp.json after every scene and a table on stdout.
 """
@@ -60,19 +60,61 @@ def load(scene: str):
     return m, arm_act, m.jnt_dofadr[arm_jnt].astype(np.int32), m.jnt_qposadr[arm_jnt].astype(np.int32), grip_act
 
 
+def _hold_setup(m, arm_act, grip_act):
+    """(keyframe data after a forward, gripper servo targets, arm ctrl low, high): the hold."""
+    import mujoco
+
+    d0 = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, d0, 0)
+    mujoco.mj_forward(m, d0)
+    lo, hi = m.actuator_ctrlrange[arm_act].T.astype(np.float32)
+    return d0, d0.actuator_length[grip_act].astype(np.float32), lo, hi
+
+
+def _initial_worlds(d0, arm_qpos, batch: int, seed: int, grip_act=None, grip=None):
+    """float32 (qpos, ctrl) of `batch` worlds: the keyframe with 1e-3 rad of noise on the arm
+    joints, the keyframe's ctrl with the gripper servos at `grip`."""
+    rng = np.random.default_rng(seed)
+    qpos = np.tile(d0.qpos, (batch, 1)).astype(np.float32)
+    qpos[:, arm_qpos] += 1e-3 * rng.standard_normal((batch, len(arm_qpos))).astype(np.float32)
+    ctrl = np.tile(d0.ctrl, (batch, 1)).astype(np.float32)
+    if grip_act is not None:
+        ctrl[:, grip_act] = grip
+    return qpos, ctrl
+
+
+def _c_reference_qpos(m, qpos, ctrl, arm_act, arm_dof, lo, hi) -> np.ndarray:
+    """qpos after CHECK_STEPS hold steps of C MuJoCo (float64) from one world's state."""
+    import mujoco
+
+    dc = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, dc, 0)
+    dc.qpos[:], dc.ctrl[:] = qpos, ctrl
+    mujoco.mj_forward(m, dc)
+    for _ in range(CHECK_STEPS):
+        dc.ctrl[arm_act] = np.clip(dc.qfrc_bias[arm_dof], lo, hi)
+        mujoco.mj_step(m, dc)
+    return dc.qpos
+
+
+def _median_s(run, repeats: int) -> float:
+    """Median wall seconds of `run()` (which waits for its own work) over `repeats` calls."""
+    times = []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        run()
+        times.append(time.perf_counter() - t)
+    return float(np.median(times))
+
+
 def bench_scene(scene: str, batches: list[int], steps: int, repeats: int, device: str,
                 seed: int) -> dict:
-    import mujoco
     import warp as wp
 
     import mujoco_warp as mjw
 
     m, arm_act, arm_dof, arm_qpos, grip_act = load(scene)
-    d0 = mujoco.MjData(m)
-    mujoco.mj_resetDataKeyframe(m, d0, 0)
-    mujoco.mj_forward(m, d0)
-    grip = d0.actuator_length[grip_act].astype(np.float32)
-    lo, hi = m.actuator_ctrlrange[arm_act].T.astype(np.float32)
+    d0, grip, lo, hi = _hold_setup(m, arm_act, grip_act)
     res = {"scene": scene, "nq": int(m.nq), "nv": int(m.nv), "ngeom": int(m.ngeom),
            "npair": int(m.npair), "rows": []}
 
@@ -90,12 +132,8 @@ def bench_scene(scene: str, batches: list[int], steps: int, repeats: int, device
         act, dof = wp.array(arm_act, dtype=int), wp.array(arm_dof, dtype=int)
         lo_w, hi_w = wp.array(lo, dtype=float), wp.array(hi, dtype=float)
         for b in batches:
-            rng = np.random.default_rng(seed)
             dw = mjw.put_data(m, d0, nworld=b)
-            qpos = np.tile(d0.qpos, (b, 1)).astype(np.float32)
-            qpos[:, arm_qpos] += 1e-3 * rng.standard_normal((b, len(arm_qpos))).astype(np.float32)
-            ctrl = np.tile(d0.ctrl, (b, 1)).astype(np.float32)
-            ctrl[:, grip_act] = grip
+            qpos, ctrl = _initial_worlds(d0, arm_qpos, b, seed, grip_act, grip)
             wp.copy(dw.qpos, wp.array(qpos, dtype=float))
             wp.copy(dw.ctrl, wp.array(ctrl, dtype=float))
 
@@ -111,16 +149,9 @@ def bench_scene(scene: str, batches: list[int], steps: int, repeats: int, device
             for _ in range(CHECK_STEPS - 1):
                 one_step()
             # The same steps in C MuJoCo (float64) from world 0's initial state: the same physics?
-            dc = mujoco.MjData(m)
-            mujoco.mj_resetDataKeyframe(m, dc, 0)
-            dc.qpos[:] = qpos[0]
-            dc.ctrl[:] = ctrl[0]
-            mujoco.mj_forward(m, dc)
-            for _ in range(CHECK_STEPS):
-                dc.ctrl[arm_act] = np.clip(dc.qfrc_bias[arm_dof], lo, hi)
-                mujoco.mj_step(m, dc)
+            ref = _c_reference_qpos(m, qpos[0], ctrl[0], arm_act, arm_dof, lo, hi)
             row = {"batch": b, "first_step_s": first,
-                   "check_qpos_max_abs_diff": float(np.abs(dw.qpos.numpy()[0] - dc.qpos).max())}
+                   "check_qpos_max_abs_diff": float(np.abs(dw.qpos.numpy()[0] - ref).max())}
             if wp.get_device().is_cuda:
                 t = time.perf_counter()
                 with wp.ScopedCapture() as cap:
@@ -136,13 +167,7 @@ def bench_scene(scene: str, batches: list[int], steps: int, repeats: int, device
                         one_step()
             launch()
             wp.synchronize()
-            times = []
-            for _ in range(repeats):
-                t = time.perf_counter()
-                launch()
-                wp.synchronize()
-                times.append(time.perf_counter() - t)
-            dt = float(np.median(times))
+            dt = _median_s(lambda: (launch(), wp.synchronize()), repeats)
             q = dw.qpos.numpy()
             row.update({"s_per_launch": dt, "steps": steps, "physics_steps_per_s": b * steps / dt,
                         "nacon_max": int(dw.nacon.numpy().max()) if hasattr(dw, "nacon") else None,
@@ -161,15 +186,11 @@ def bench_scene_jax(scene: str, batches: list[int], steps: int, repeats: int, se
     Compile = the first call's wall time (XLA and Warp's kernels)."""
     import jax
     import jax.numpy as jnp
-    import mujoco
     from mujoco import mjx
 
     m, arm_act, arm_dof, arm_qpos, grip_act = load(scene)
-    d0 = mujoco.MjData(m)
-    mujoco.mj_resetDataKeyframe(m, d0, 0)
-    mujoco.mj_forward(m, d0)
-    grip = jnp.asarray(d0.actuator_length[grip_act], jnp.float32)
-    lo, hi = (jnp.asarray(x, jnp.float32) for x in m.actuator_ctrlrange[arm_act].T)
+    d0, grip, lo_np, hi_np = _hold_setup(m, arm_act, grip_act)
+    lo, hi = jnp.asarray(lo_np), jnp.asarray(hi_np)
     mx = mjx.put_model(m, impl="warp")
     res = {"scene": scene, "api": "jax", "contacts_per_world": contacts_per_world, "njmax": njmax,
            "rows": []}
@@ -180,11 +201,7 @@ def bench_scene_jax(scene: str, batches: list[int], steps: int, repeats: int, se
 
     for b in batches:
         dw = mjx.make_data(m, impl="warp", naconmax=b * contacts_per_world, njmax=njmax)
-        rng = np.random.default_rng(seed)
-        qpos = np.tile(d0.qpos, (b, 1)).astype(np.float32)
-        qpos[:, arm_qpos] += 1e-3 * rng.standard_normal((b, len(arm_qpos))).astype(np.float32)
-        ctrl = np.tile(d0.ctrl, (b, 1)).astype(np.float32)
-        ctrl[:, grip_act] = np.asarray(grip)
+        qpos, ctrl = _initial_worlds(d0, arm_qpos, b, seed, grip_act, grip)
         # A forward first, as the native path's (and C MuJoCo's), so the first hold torque is
         # the state's (session 23's H200 run, before this: 1-4e-4 rad off C after 10 steps).
         db = jax.jit(jax.vmap(lambda q, c: mjx.forward(mx, dw.replace(qpos=q, ctrl=c))))(
@@ -194,23 +211,16 @@ def bench_scene_jax(scene: str, batches: list[int], steps: int, repeats: int, se
         t = time.perf_counter()
         first = jax.block_until_ready(check(db))
         row = {"batch": b, "first_step_s": time.perf_counter() - t}
-        dc = mujoco.MjData(m)
-        mujoco.mj_resetDataKeyframe(m, dc, 0)
-        dc.qpos[:], dc.ctrl[:] = qpos[0], ctrl[0]
-        mujoco.mj_forward(m, dc)
-        for _ in range(CHECK_STEPS):
-            dc.ctrl[arm_act] = np.clip(dc.qfrc_bias[arm_dof], np.asarray(lo), np.asarray(hi))
-            mujoco.mj_step(m, dc)
-        row["check_qpos_max_abs_diff"] = float(np.abs(np.asarray(first.qpos[0]) - dc.qpos).max())
+        ref = _c_reference_qpos(m, qpos[0], ctrl[0], arm_act, arm_dof, lo_np, hi_np)
+        row["check_qpos_max_abs_diff"] = float(np.abs(np.asarray(first.qpos[0]) - ref).max())
         t = time.perf_counter()
-        x = jax.block_until_ready(run(first))
+        state = [jax.block_until_ready(run(first))]
         row["compile_s"] = time.perf_counter() - t
-        times = []
-        for _ in range(repeats):
-            t = time.perf_counter()
-            x = jax.block_until_ready(run(x))
-            times.append(time.perf_counter() - t)
-        dt = float(np.median(times))
+
+        def again():
+            state[0] = jax.block_until_ready(run(state[0]))
+        dt = _median_s(again, repeats)
+        x = state[0]
         q = np.asarray(x.qpos)
         row.update({"s_per_launch": dt, "steps": steps, "physics_steps_per_s": b * steps / dt,
                     "nacon_max": None, "nan_worlds": int(np.isnan(q).any(axis=1).sum())})
@@ -242,9 +252,7 @@ def bench_groups_jax(scenes: list[str], batch: int, control_steps: int, substeps
         mx = mjx.put_model(m, impl="warp")
         dw = mjx.make_data(m, impl="warp", naconmax=batch * contacts_per_world, njmax=njmax)
         lo, hi = (jnp.asarray(x, jnp.float32) for x in m.actuator_ctrlrange.T)
-        rng = np.random.default_rng(seed + i)
-        qpos = np.tile(d0.qpos, (batch, 1)).astype(np.float32)
-        qpos[:, arm_qpos] += 1e-3 * rng.standard_normal((batch, len(arm_qpos))).astype(np.float32)
+        qpos, _ = _initial_worlds(d0, arm_qpos, batch, seed + i)
         db = jax.jit(jax.vmap(lambda q, dw=dw, mx=mx: mjx.forward(mx, dw.replace(qpos=q))))(
             jnp.asarray(qpos))
 
@@ -267,14 +275,11 @@ def bench_groups_jax(scenes: list[str], batch: int, control_steps: int, substeps
                           "alone_env_steps_per_s": batch * control_steps / alone,
                           "nan_worlds": int(np.isnan(np.asarray(db.qpos)).any(axis=1).sum())})
         print(json.dumps({"group": scene, **per_group[-1]}), flush=True)
-    rounds = []
-    for _ in range(repeats):
-        t = time.perf_counter()
+    def one_round():
         for p in progs:  # dispatched back to back, waited for once
             p[1] = p[0](p[1], p[2])
         jax.block_until_ready([p[1] for p in progs])
-        rounds.append(time.perf_counter() - t)
-    dt = float(np.median(rounds))
+    dt = _median_s(one_round, repeats)
     res = {"api": "jax", "groups": scenes, "batch_per_group": batch, "control_steps": control_steps,
            "substeps": substeps, "s_per_round": dt,
            "env_steps_per_s": len(scenes) * batch * control_steps / dt,
