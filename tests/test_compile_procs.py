@@ -34,16 +34,3 @@ def test_failed_job_is_one_line_error_naming_it():
         compile_procs.compile_in_processes(BUILDERS + ":broken", [{}])
     with pytest.raises(ValueError, match="bad builder"):
         compile_procs._load_builder("no_colon")
-
-
-def test_compiler_options_reach_the_jobs_programs():
-    """compile_in_processes(compiler_options=...) compiles the jobs' programs with them (an option
-    XLA does not know fails the compile; a known one changes nothing here)."""
-    job = [{"n": 2, "batch": 3}]
-    with pytest.raises(Exception, match="No such compile option: 'xla_no_such_option'"):
-        compile_procs.compile_in_processes(BUILDERS + ":square", job,
-                                           compiler_options={"xla_no_such_option": 0})
-    progs, _ = compile_procs.compile_in_processes(BUILDERS + ":square", job,
-                                                  compiler_options={"xla_gpu_autotune_level": 0})
-    x = jnp.arange(3.0, dtype=jnp.float32)
-    np.testing.assert_array_equal(progs["square", 2](x)["y"], [2.0, 3.0, 6.0])

@@ -359,26 +359,6 @@ def test_split_programs_match_one_program():
     _assert_same_training(a, ma, b, mb)
 
 
-def test_rollouts_compile_with_the_physics_options(monkeypatch):
-    """The split rollout programs compile with xla_env.physics_compiler_options (on a GPU: no
-    autotuning unless ppo.autotune_rollouts), asked with the config's choice: an option XLA does
-    not know fails their compile."""
-    seen = []
-
-    def fake(autotune=False):
-        seen.append(autotune)
-        return {} if autotune else {"xla_no_such_option": 0}
-
-    monkeypatch.setattr(ppo.xla_env, "physics_compiler_options", fake)
-    env, cfg = tiny_parts()
-    split = ppo.make_train_fns(env, TinyNets(), cfg, mesh=ppo.make_mesh(1))
-    with pytest.raises(Exception, match="No such compile option: 'xla_no_such_option'"):
-        split.compile()
-    ppo.make_train_fns(env, TinyNets(), dataclasses.replace(cfg, autotune_rollouts=True),
-                       mesh=ppo.make_mesh(1))
-    assert seen == [False, True]
-
-
 def test_microbatch_count():
     # multi_osc at 8196 worlds: 12 groups x 2732 samples a minibatch; 2 halves are 8 too many.
     assert ppo.microbatch_count(2732, 12, 16384) == 4

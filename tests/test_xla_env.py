@@ -58,16 +58,6 @@ def test_other_jaxlibs_get_no_flags(monkeypatch, version):
     assert "XLA_FLAGS" not in os.environ
 
 
-def test_physics_programs_compile_without_gpu_autotuning(monkeypatch):
-    """Rollouts and resets: no autotuning on a GPU unless asked for; no options elsewhere."""
-    import jax
-
-    assert xla_env.physics_compiler_options() == {}  # this CPU
-    monkeypatch.setattr(jax, "default_backend", lambda: "gpu")
-    assert xla_env.physics_compiler_options() == {"xla_gpu_autotune_level": 0}
-    assert xla_env.physics_compiler_options(autotune=True) == {}
-
-
 def test_batched_mjx_step_does_not_deadlock_on_cpu():
     """The user's XLA flags (none set: xla_env.configure adds its own), in a fresh process,
     with the suite's unoptimised codegen, under which the deadlock shows too (above)."""

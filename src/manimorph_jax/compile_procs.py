@@ -136,13 +136,11 @@ class Program:
         return jax.tree.unflatten(self._out_tree, [jax.ShapeDtypeStruct(a.shape, a.dtype)
                                                    for a in self.exported.out_avals])
 
-    def lower(self, compiler_options: Mapping[str, Any] | None = None):
-        """jax.stages.Lowered of the export at its own shapes (`compiler_options`: XLA options
-        for its compile, as jax.jit's)."""
+    def lower(self):
         import jax
 
         specs = [jax.ShapeDtypeStruct(a.shape, a.dtype) for a in self.exported.in_avals]
-        return jax.jit(self.exported.call, compiler_options=compiler_options or None).lower(*specs)
+        return jax.jit(self.exported.call).lower(*specs)
 
     def __call__(self, *args):
         import jax
@@ -169,7 +167,6 @@ def compile_in_processes(builder: str, jobs: Sequence[Mapping[str, Any]],
                          log: Callable[[str], None] | None = None,
                          on_done: Callable[[int, dict, dict], None] | None = None,
                          after_traces: Callable[[dict[Any, Program]], Mapping[Any, Any]] | None = None,
-                         compiler_options: Mapping[str, Any] | None = None,
                          ) -> tuple[dict[Any, Any], dict[str, Any]]:
     """Traces each job in its own process (`workers` at a time, default: all) and compiles
     its programs here, `threads` at a time (default: all). Returns ({key: Program}, info).
@@ -180,9 +177,8 @@ def compile_in_processes(builder: str, jobs: Sequence[Mapping[str, Any]],
     while other jobs may still trace or compile. `after_traces(programs)`, called here once
     every job's programs have arrived (not yet compiled, but traceable), may return more
     {key: jax.stages.Lowered} (e.g. programs that take the others' outputs); they compile
-    in the same pool and come back compiled in the result. `compiler_options` (XLA options, as
-    jax.jit's) apply to the jobs' programs, not to after_traces'. A failed job raises
-    RuntimeError naming it with the last line of its error output.
+    in the same pool and come back compiled in the result. A failed job raises RuntimeError
+    naming it with the last line of its error output.
     """
     import jax
 
@@ -257,7 +253,7 @@ def compile_in_processes(builder: str, jobs: Sequence[Mapping[str, Any]],
                 f"{len(programs)} programs)")
             for key, (blob, in_tree, out_tree) in programs.items():
                 loaded[key] = _load(blob, in_tree, out_tree, platform)
-                submit(i, key, loaded[key].lower(compiler_options))
+                submit(i, key, loaded[key].lower())
             if traced == len(jobs) and after_traces is not None:
                 t = time.perf_counter()
                 extra = after_traces(dict(loaded))

@@ -165,12 +165,6 @@ class PPOConfig:
         reset for every world (env.Env.step without `fresh`), as it also does under several
         processes (jax.distributed; a pool there is not tested). On several devices of one
         process the pool is sharded like the worlds.
-      autotune_rollouts: let XLA autotune the rollout and reset programs' kernels while they
-        compile on a GPU. False (default): they compile without it
-        (`xla_env.physics_compiler_options`: process-wide, autotuning was a quarter of
-        multi_osc's cold compile on an H200, and the physics ran as fast without it; this
-        per-program form is not measured on a GPU yet); the update always autotunes. No effect
-        on CPU.
     """
 
     num_envs: int = 3072
@@ -194,7 +188,6 @@ class PPOConfig:
     normalize_advantages: bool = True
     share_morphology: bool = True
     reset_pool: bool = True
-    autotune_rollouts: bool = False
 
     def __post_init__(self):
         if self.lr_schedule not in LR_SCHEDULES:

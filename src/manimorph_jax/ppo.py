@@ -35,7 +35,7 @@ import optax
 from brax.training.acme import running_statistics
 from jax.sharding import Mesh, NamedSharding, PartitionSpec as P
 
-from manimorph_jax import layout, xla_env
+from manimorph_jax import layout
 from manimorph_jax.config import PPOConfig
 from manimorph_jax.networks import distributions
 
@@ -984,10 +984,6 @@ def make_train_fns(
             lazy["pools"] = (key, out)
         return lazy["pools"]
 
-    # The physics-bound programs (rollouts, resets) compile without GPU autotuning unless
-    # cfg.autotune_rollouts (xla_env.physics_compiler_options; none on CPU).
-    physics_options = xla_env.physics_compiler_options(cfg.autotune_rollouts) or None
-
     def jitted(name: str):
         """The in-process jitted programs, made on first use (they need the shardings)."""
         if name not in lazy:
@@ -995,17 +991,15 @@ def make_train_fns(
             if name == "rollouts" and pooled:
                 pools = abstract_pools()[1]
                 lazy[name] = [jax.jit(part_rollout(i, *p), in_shardings=(
-                    shardings, jax.tree.map(lambda x: x.sharding, pools[i])),
-                    compiler_options=physics_options) for i, p in enumerate(parts)]
+                    shardings, jax.tree.map(lambda x: x.sharding, pools[i])))
+                              for i, p in enumerate(parts)]
             elif name == "rollouts":
-                lazy[name] = [jax.jit(part_rollout(i, *p), in_shardings=(shardings,),
-                                      compiler_options=physics_options)
+                lazy[name] = [jax.jit(part_rollout(i, *p), in_shardings=(shardings,))
                               for i, p in enumerate(parts)]
             elif name == "resets":
                 pools = abstract_pools()[1]
                 lazy[name] = [jax.jit(part_reset(i), out_shardings=jax.tree.map(
-                    lambda x: x.sharding, pools[i]), compiler_options=physics_options)
-                              for i in range(len(parts))]
+                    lambda x: x.sharding, pools[i])) for i in range(len(parts))]
             elif name == "update":
                 lazy[name] = jax.jit(update, out_shardings=(shardings, replicated),
                                      donate_argnums=donated)
@@ -1091,7 +1085,7 @@ def make_train_fns(
 
         done, _ = compile_procs.compile_in_processes(
             remote.builder, remote.jobs, remote.workers, threads, log=log,
-            after_traces=after_traces, compiler_options=physics_options)
+            after_traces=after_traces)
 
         def rollout_of(i):
             prog = done["rollout", i]
@@ -1114,6 +1108,8 @@ def make_train_fns(
           `from_groups`); then `init` resets through the workers' programs too. Call it
           before `init` and `abstract_state`.
         """
+        from manimorph_jax import xla_env
+
         if compiled:
             return 0.0
         t = time.perf_counter()

@@ -1,5 +1,4 @@
-"""XLA flags that entry points (CLIs, benchmarks, tests) set before JAX starts its backends,
-`physics_compiler_options` (per-program compile options for the physics-bound programs) and
+"""XLA flags that entry points (CLIs, benchmarks, tests) set before JAX starts its backends, and
 `compile_all`, which compiles several lowered programs at once.
 
 Library modules never call `configure` at import time (STYLE.md); `main()` functions do, first.
@@ -51,26 +50,6 @@ def configure() -> str:
     if flags != os.environ.get("XLA_FLAGS", ""):
         os.environ["XLA_FLAGS"] = flags
     return flags
-
-
-def physics_compiler_options(autotune: bool = False) -> dict[str, Any]:
-    """XLA compile options for physics-bound programs (the trainer's rollouts and resets):
-    on a GPU backend, without XLA's kernel autotuning unless `autotune`; elsewhere none.
-
-    Autotuning picks GEMM algorithms and fusion tilings by timing candidates while it compiles.
-    On an H200 it was a quarter of multi_osc's cold compile (180.3 s with, 132.5 s without it
-    process-wide: BENCHMARKS.md, "Training throughput", session 23), and the physics step ran as
-    fast without it (session 22: 51.49 vs 51.74 ms per 683-world control step); the rollouts'
-    matrix work, the policy, is under 1 % of an iteration (0.30 of 44 s), and the slowest of
-    those programs set the compile's end (150.0 -> 113.5 s without autotuning). The update, where
-    the networks' matrix work is, keeps autotuning. (Per program, as here, not measured on a
-    GPU yet.)
-    """
-    import jax
-
-    if autotune or jax.default_backend() != "gpu":
-        return {}
-    return {"xla_gpu_autotune_level": 0}
 
 
 def compile_all(lowered: Mapping[Any, Any], threads: int | None = None
