@@ -32,8 +32,7 @@
 #   compile  bench_train.py --iterations 0 (multi_osc, 8196 worlds: the training's programs compiled,
 #            nothing run) once per XLA flag variant in COMPILE_VARIANTS (default "default
 #            autotune0"; also par1: --xla_gpu_force_compilation_parallelism=1, ptxas0:
-#            --xla_gpu_disable_gpuasm_optimizations=true; rollautotune: no flag, the rollout and
-#            reset programs autotuned too, --ppo.autotune-rollouts true), each cold (its own empty compile
+#            --xla_gpu_disable_gpuasm_optimizations=true), each cold (its own empty compile
 #            cache), each under T_COMPILE_EACH (default 270) s; bench_compile_<variant>.json/.md
 #            (compile s, CPU s, cores busy) (not in the default set)
 #   flags    diag_xla_flags.py: XLA flag variants vs compile time and speed (not in the default set) (T_FLAGS=570)
@@ -155,20 +154,18 @@ for s in $STAGES; do
     profile) run profile "${T_PROFILE:-400}" $PY benchmarks/diag_profile.py ${PROFILE_ARGS:-} \
                  --out "$OUT_DIR/profile" ;;
     compile) for v in ${COMPILE_VARIANTS:-default autotune0}; do
-                 a=""
                  case $v in
                  default)   f="" ;;
-                 rollautotune) f=""; a="--ppo.autotune-rollouts true" ;;
                  autotune0) f="--xla_gpu_autotune_level=0" ;;
                  par1)      f="--xla_gpu_force_compilation_parallelism=1" ;;
                  ptxas0)    f="--xla_gpu_disable_gpuasm_optimizations=true" ;;
-                 *) echo "unknown compile variant '$v'; valid: default rollautotune autotune0 par1 ptxas0" >&2; exit 2 ;;
+                 *) echo "unknown compile variant '$v'; valid: default autotune0 par1 ptxas0" >&2; exit 2 ;;
                  esac
                  cold=$(mktemp -d)
                  # (no padding space: XLA reads an XLA_FLAGS that does not start with -- as a file name)
                  XLA_FLAGS=$(echo ${XLA_FLAGS:-} $f) JAX_COMPILATION_CACHE_DIR=$cold run "compile_$v" "${T_COMPILE_EACH:-270}" \
                      $PY benchmarks/bench_train.py --exp multi_osc --num-envs 8196 --iterations 0 \
-                     $a ${TRAIN_ARGS:-} --out "$OUT_DIR/bench_compile_$v"
+                     ${TRAIN_ARGS:-} --out "$OUT_DIR/bench_compile_$v"
                  rm -rf "$cold"
              done ;;
     flags)   run flags "${T_FLAGS:-570}" $PY benchmarks/diag_xla_flags.py ${FLAGS_ARGS:-} --out "$OUT_DIR/xla_flags" ;;
