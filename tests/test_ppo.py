@@ -359,6 +359,16 @@ def test_split_programs_match_one_program():
     _assert_same_training(a, ma, b, mb)
 
 
+def test_update_compiles_with_the_network_options(monkeypatch):
+    """The split update program (no physics in it) is jitted with
+    xla_env.network_compiler_options: an option XLA does not know fails the programs' compile."""
+    monkeypatch.setattr(ppo.xla_env, "network_compiler_options", lambda: {"xla_no_such_option": 0})
+    env, cfg = tiny_parts()
+    split = ppo.make_train_fns(env, TinyNets(), cfg, mesh=ppo.make_mesh(1))
+    with pytest.raises(Exception, match="No such compile option: 'xla_no_such_option'"):
+        split.compile()
+
+
 def test_microbatch_count():
     # multi_osc at 8196 worlds: 12 groups x 2732 samples a minibatch; 2 halves are 8 too many.
     assert ppo.microbatch_count(2732, 12, 16384) == 4

@@ -58,6 +58,23 @@ def test_other_jaxlibs_get_no_flags(monkeypatch, version):
     assert "XLA_FLAGS" not in os.environ
 
 
+def test_network_programs_get_the_fusion_emitters_back(monkeypatch):
+    """Only where configure turned the emitters off process-wide and XLA optimises, on CPU."""
+    import jax
+
+    monkeypatch.setenv("XLA_FLAGS", f"--xla_dump_to=/tmp/x {xla_env.CPU_FUSION_FLAG}")
+    monkeypatch.setattr(jax.config, "read", lambda name: False)
+    assert xla_env.network_compiler_options() == {"xla_cpu_use_fusion_emitters": True}
+    monkeypatch.setattr(jax.config, "read", lambda name: name == "jax_disable_most_optimizations")
+    assert xla_env.network_compiler_options() == {}  # -O0: the emitters compile slower
+    monkeypatch.setattr(jax.config, "read", lambda name: False)
+    monkeypatch.setattr(jax, "default_backend", lambda: "gpu")
+    assert xla_env.network_compiler_options() == {}
+    monkeypatch.setattr(jax, "default_backend", lambda: "cpu")
+    monkeypatch.setenv("XLA_FLAGS", "--xla_dump_to=/tmp/x")
+    assert xla_env.network_compiler_options() == {}
+
+
 def test_batched_mjx_step_does_not_deadlock_on_cpu():
     """The user's XLA flags (none set: xla_env.configure adds its own), in a fresh process,
     with the suite's unoptimised codegen, under which the deadlock shows too (above)."""

@@ -35,7 +35,7 @@ import optax
 from brax.training.acme import running_statistics
 from jax.sharding import Mesh, NamedSharding, PartitionSpec as P
 
-from manimorph_jax import layout
+from manimorph_jax import layout, xla_env
 from manimorph_jax.config import PPOConfig
 from manimorph_jax.networks import distributions
 
@@ -1000,9 +1000,10 @@ def make_train_fns(
                 pools = abstract_pools()[1]
                 lazy[name] = [jax.jit(part_reset(i), out_shardings=jax.tree.map(
                     lambda x: x.sharding, pools[i])) for i in range(len(parts))]
-            elif name == "update":
+            elif name == "update":  # no physics in it (xla_env.network_compiler_options)
                 lazy[name] = jax.jit(update, out_shardings=(shardings, replicated),
-                                     donate_argnums=donated)
+                                     donate_argnums=donated,
+                                     compiler_options=xla_env.network_compiler_options() or None)
             elif name == "assemble":
                 lazy[name] = jax.jit(assemble, out_shardings=shardings)
             else:
@@ -1108,8 +1109,6 @@ def make_train_fns(
           `from_groups`); then `init` resets through the workers' programs too. Call it
           before `init` and `abstract_state`.
         """
-        from manimorph_jax import xla_env
-
         if compiled:
             return 0.0
         t = time.perf_counter()

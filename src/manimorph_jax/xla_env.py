@@ -1,4 +1,5 @@
-"""XLA flags that entry points (CLIs, benchmarks, tests) set before JAX starts its backends, and
+"""XLA flags that entry points (CLIs, benchmarks, tests) set before JAX starts its backends,
+`network_compiler_options` (per-program options for the programs without physics) and
 `compile_all`, which compiles several lowered programs at once.
 
 Library modules never call `configure` at import time (STYLE.md); `main()` functions do, first.
@@ -50,6 +51,21 @@ def configure() -> str:
     if flags != os.environ.get("XLA_FLAGS", ""):
         os.environ["XLA_FLAGS"] = flags
     return flags
+
+
+def network_compiler_options() -> dict[str, Any]:
+    """jit compile options for a program with no MJX in it (the PPO update): the fusion
+    emitters back on where `configure` turned them off process-wide for MJX's sake (jaxlib
+    0.10's CPU backend) and XLA optimises (not under jax_disable_most_optimizations). The smoke
+    experiment's update compiled in 19.0 s with them against 45.7 s without (session 24, this
+    2-core VM); at -O0 they compile slower (10.7 vs 6.1 s), so none there. Elsewhere: {}."""
+    import jax
+
+    flags = os.environ.get("XLA_FLAGS", "").split()
+    if (CPU_FUSION_FLAG not in flags or jax.config.read("jax_disable_most_optimizations")
+            or jax.default_backend() != "cpu"):
+        return {}
+    return {CPU_FUSION_FLAG.split("=")[0].lstrip("-"): True}
 
 
 def compile_all(lowered: Mapping[Any, Any], threads: int | None = None
