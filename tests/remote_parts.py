@@ -49,7 +49,12 @@ def small_scene():
 def toy_env(only_group: int | None = None, metric_names=None, sizes=None, batch: int = B_GROUP):
     """Two toy groups on a 3-joint arm (OSC reaching, JNT reaching with termination),
     `batch` worlds each, as
-    train.MjxEnv; `only_group`: that group alone with the whole env's metric names."""
+    train.MjxEnv; `only_group`: that group alone with the whole env's metric names.
+
+    Known weakness (session 24): on 3 joints OSC's 6x6 task-space matrix is singular, so the OSC
+    group's worlds go NaN on every step and the NaN guard resets them (`env/nan_reset` 1). The
+    tests that use this env compare two compile paths on the same data, which holds regardless;
+    an arm of at least 6 joints would give that group real physics."""
     from test_env import N_SUB, ReachTask
 
     from manimorph_jax import env as env_lib
