@@ -241,14 +241,12 @@ def bench_groups_jax(scenes: list[str], batch: int, control_steps: int, substeps
     env steps/s = groups x batch x control_steps / seconds per round."""
     import jax
     import jax.numpy as jnp
-    import mujoco
     from mujoco import mjx
 
     progs, per_group = [], []
     for i, scene in enumerate(scenes):
-        m, _, _, arm_qpos, _ = load(scene)
-        d0 = mujoco.MjData(m)
-        mujoco.mj_resetDataKeyframe(m, d0, 0)
+        m, arm_act, _, arm_qpos, grip_act = load(scene)
+        d0 = _hold_setup(m, arm_act, grip_act)[0]  # the keyframe (its ctrl is drawn below)
         mx = mjx.put_model(m, impl="warp")
         dw = mjx.make_data(m, impl="warp", naconmax=batch * contacts_per_world, njmax=njmax)
         lo, hi = (jnp.asarray(x, jnp.float32) for x in m.actuator_ctrlrange.T)

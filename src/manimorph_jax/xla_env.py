@@ -57,7 +57,7 @@ def network_compiler_options() -> dict[str, Any]:
     """jit compile options for a program with no MJX in it (the PPO update): the fusion
     emitters back on where `configure` turned them off process-wide for MJX's sake (jaxlib
     0.10's CPU backend) and XLA optimises (not under jax_disable_most_optimizations). The smoke
-    experiment's update compiled in 19.0 s with them against 45.7 s without (session 24, this
+    experiment's update compiled in 17-19 s with them against 45.7 s without (session 24, this
     2-core VM); at -O0 they compile slower (10.7 vs 6.1 s), so none there. Elsewhere: {}."""
     import jax
 
