@@ -52,7 +52,7 @@ help:
 $(VENV)/.stamp: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(VENV)/bin/pip install -q --upgrade pip
-	$(VENV)/bin/pip install -q -e ".[dev,export]"
+	$(VENV)/bin/pip install -q -e ".[dev,export,warp]"
 	touch $@
 
 $(RS_VENV)/.stamp: tools/requirements-robosuite.txt

@@ -36,6 +36,7 @@ import jax
 
 from manimorph_jax import xla_env
 import jax.numpy as jnp
+from mujoco import mjx
 
 from manimorph_jax import controllers as ctl
 from manimorph_jax import env as env_lib
@@ -61,7 +62,7 @@ def env_programs(me: menv.MultiEnv, steps: int, substeps: int, key,
     """
     models = [g.env.mjx_model for g in me.groups]
     cfg0 = me.groups[0].env.cfg
-    step = ctl.step_fn(cfg0.stage_barriers, ls_loop=cfg0.ls_loop, newton_loop=cfg0.newton_loop)
+    step = physics_step_fn(cfg0)
 
     def env_rollout(state, key):
         def body(s, k):
@@ -99,12 +100,20 @@ def env_programs(me: menv.MultiEnv, steps: int, substeps: int, key,
     return lowered, {"k0": k0, "k1": k1, "k2": k2}
 
 
+def physics_step_fn(cfg: env_lib.EnvConfig):
+    """The pure-physics step of the envs' implementation: mjx.step under impl "warp" (Warp's
+    own solver), else ctl.step_fn of the config's solver loops and stage barriers."""
+    if cfg.impl == "warp":
+        return mjx.step
+    return ctl.step_fn(cfg.stage_barriers, ls_loop=cfg.ls_loop, newton_loop=cfg.newton_loop)
+
+
 def group_programs(group: str, batch: int, steps: int, substeps: int, iterations, ls_iterations,
                    seed: int, stage_barriers: bool = False,
                    max_contact_points: int | None = env_lib.CONTACT_CAP,
                    tolerance: float | None = env_lib.SOLVER_TOLERANCE,
                    ls_loop: str = "scan", physics_only: bool = False,
-                   newton_loop: str = "while") -> dict:
+                   newton_loop: str = "while", impl: str = "jax") -> dict:
     """compile_procs builder: one group's programs ((name, group) keys, abstract arguments):
       reset(key) -> raw group state;
       env(raw, key) -> (raw, mean rewards): `steps` env steps, random actions drawn inside;
@@ -113,11 +122,12 @@ def group_programs(group: str, batch: int, steps: int, substeps: int, iterations
     cfg = env_lib.EnvConfig(control=group.split(":")[0], n_substeps=substeps,
                             solver_iterations=iterations, ls_iterations=ls_iterations,
                             solver_tolerance=tolerance, ls_loop=ls_loop, newton_loop=newton_loop,
-                            stage_barriers=stage_barriers, max_contact_points=max_contact_points)
+                            stage_barriers=stage_barriers, max_contact_points=max_contact_points,
+                            impl=impl)
     me = menv.make_multi_env(group, batch, cfg)
     (g,) = me.groups
     m = g.env.mjx_model
-    step = ctl.step_fn(stage_barriers, ls_loop=ls_loop, newton_loop=newton_loop)
+    step = physics_step_fn(cfg)
 
     def env_rollout(state, key):
         def body(s, k):
@@ -159,7 +169,7 @@ def run_in_workers(args, groups: str) -> dict:
              "seed": args.seed, "stage_barriers": args.stage_barriers,
              "max_contact_points": args.max_contact_points, "tolerance": args.tolerance,
              "ls_loop": args.ls_loop, "physics_only": args.physics_only,
-             "newton_loop": args.newton_loop}
+             "newton_loop": args.newton_loop, "impl": args.impl}
             for n, s in zip(names, specs)]
     print(f"tracing {len(jobs)} groups in {args.workers} processes, compiling here", flush=True)
     k0, k1, k2 = jax.random.split(jax.random.PRNGKey(args.seed), 3)
@@ -299,6 +309,9 @@ def main(argv=None) -> int:
                    help="MJX's contact cap per world, env and physics baseline "
                         "(EnvConfig.max_contact_points; default: the envs' CONTACT_CAP; 'none': "
                         "every slot)")
+    p.add_argument("--impl", choices=("jax", "warp"), default="jax",
+                   help="MJX's implementation of the physics, env and physics baseline "
+                        "(EnvConfig.impl; warp needs warp-lang and runs traced here: --workers 0)")
     p.add_argument("--out", default=str(RESULTS / "bench_env"), help="output path without suffix")
     p.add_argument("--workers", type=int, default=None,
                    help="trace each group in its own process, this many at once, and run the "
@@ -317,6 +330,12 @@ def main(argv=None) -> int:
         menv.groups_for(groups, args.batch)
     except ValueError as e:
         p.error(str(e))
+    if args.impl == "warp":
+        # Warp's FFI targets are registered by the process that traces its calls, so the
+        # programs are traced and compiled in this one.
+        if args.workers:
+            p.error("--impl warp traces in this process: use --workers 0")
+        args.workers = 0
     if args.workers is None:
         from manimorph_jax import compile_procs
 
@@ -331,7 +350,7 @@ def main(argv=None) -> int:
                             solver_iterations=args.iterations, ls_iterations=args.ls_iterations,
                             solver_tolerance=args.tolerance, ls_loop=args.ls_loop,
                             newton_loop=args.newton_loop, stage_barriers=args.stage_barriers,
-                            max_contact_points=args.max_contact_points)
+                            max_contact_points=args.max_contact_points, impl=args.impl)
     t = time.perf_counter()
     me = menv.make_multi_env(groups, args.batch, cfg)
     t_build = time.perf_counter() - t
@@ -373,7 +392,7 @@ def _report(args, groups, describe, batch, t_build, env_res, phys, extra) -> int
         "groups": describe, "group_set": groups, "batch": batch, "steps": args.steps,
         "substeps": args.substeps, "iterations": args.iterations,
         "ls_iterations": args.ls_iterations, "tolerance": args.tolerance, "ls_loop": args.ls_loop,
-        "newton_loop": args.newton_loop,
+        "newton_loop": args.newton_loop, "impl": args.impl,
         "stage_barriers": args.stage_barriers, "max_contact_points": args.max_contact_points, "device": f"{dev.platform}:{getattr(dev, 'device_kind', '')}",
         "machine": logging_utils.machine_id(),
         "jax": jax.__version__, "python": platform.python_version(), "build_s": t_build,
@@ -391,6 +410,7 @@ def _report(args, groups, describe, batch, t_build, env_res, phys, extra) -> int
         ("groups / batch", f"{len(describe)} ({groups}) / {batch}"),
         ("programs", "physics rollout only (--physics-only)" if env_res is None else
          env_res.get("programs", "the multi-env as one program")),
+        ("physics implementation (env and physics)", f"MJX {args.impl}"),
         ("stage barriers (env and physics)", str(args.stage_barriers)),
         ("contact cap per world", str(args.max_contact_points or "none")),
         *([("compile multi-env rollout (s)", f"{env_res['compile_env_rollout_s']:.1f}")]
@@ -438,6 +458,7 @@ def _report(args, groups, describe, batch, t_build, env_res, phys, extra) -> int
         f"Command: `bench_env.py --batch {args.batch} --steps {args.steps} --groups {groups} "
         f"--substeps {args.substeps} --workers {args.workers}"
         + (" --stage-barriers" if args.stage_barriers else "")
+        + (" --impl warp" if args.impl == "warp" else "")
         + (" --physics-only" if args.physics_only else "")
         + f" --max-contact-points {args.max_contact_points or 'none'}"
         + "`\n\n" + "\n".join(md + groups_md) + "\n")

@@ -393,7 +393,7 @@ def test_solver_caps_override_the_scene():
 
 
 # ------------------------------------------------------------------ full scene vs robosuite
-def _trajectory_error(robot: str, control: str) -> tuple[float, float]:
+def _trajectory_error(robot: str, control: str, impl: str = "jax") -> tuple[float, float]:
     """(robosuite's farthest grip-site excursion, our max deviation from its path), in metres.
 
     The recorded robosuite start state and its 1 s of actions (20 env steps) run through the
@@ -408,12 +408,12 @@ def _trajectory_error(robot: str, control: str) -> tuple[float, float]:
 
     z = dict(np.load(REF / f"controllers_{robot}.npz"))
     scene = load_scene(robot, "lift")
-    e = env_lib.Env(scene, make_task("lift", scene), env_lib.EnvConfig(control=control))
+    e = env_lib.Env(scene, make_task("lift", scene), env_lib.EnvConfig(control=control, impl=impl))
     m = scene.mj_model
     jid = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, str(n)) for n in z["robot_joint_names"]]
     qa = np.array([m.jnt_qposadr[j] for j in jid])
     va = np.array([m.jnt_dofadr[j] for j in jid])
-    d = mjx.make_data(e.mjx_model)
+    d = e._data0  # one world (impl "warp": Warp's data of a batch of 1)
     qpos = jnp.asarray(e._init_qpos, d.qpos.dtype).at[qa].set(z[f"traj_{control}_qpos0"])
     d = d.replace(qpos=qpos, qvel=d.qvel.at[va].set(z[f"traj_{control}_qvel0"]))
     cs = ctl.init_controller_state(e.arm, jnp.asarray(z[f"traj_{control}_q0"], jnp.float32))
@@ -424,7 +424,8 @@ def _trajectory_error(robot: str, control: str) -> tuple[float, float]:
         def body(carry, a):
             d, cs = carry
             arm_a, grip_a = e.split_action(a)
-            d, cs = ctl.control_step(control, e.mjx_model, e.arm, d, cs, arm_a, grip_a, e.cfg.n_substeps)
+            d, cs = ctl.control_step(control, e.mjx_model, e.arm, d, cs, arm_a, grip_a,
+                                     e.cfg.n_substeps, m_free=e.free_model)
             return (d, cs), d.qpos
         return jax.lax.scan(body, (d, cs), actions)[1]
 
@@ -438,7 +439,7 @@ def _trajectory_error(robot: str, control: str) -> tuple[float, float]:
     ref = z[f"traj_{control}_eef"]
     err = np.linalg.norm(np.array(eef) - ref, axis=1)
     travel = np.linalg.norm(ref - ref[0], axis=1).max()
-    print(f"{robot} {control}: robosuite excursion {travel * 100:.1f} cm, max deviation {err.max() * 1000:.2f} mm")
+    print(f"{robot} {control} ({impl}): robosuite excursion {travel * 100:.1f} cm, max deviation {err.max() * 1000:.2f} mm")
     return float(travel), float(err.max())
 
 
@@ -462,6 +463,16 @@ def test_joint_velocity_trajectory_matches_robosuite():
     attribute to that contact (not verified inside robosuite); IIWA's is within 0.9 mm.
     """
     travel, err = _trajectory_error("IIWA", "jnt")
+    assert travel > 0.05, "the reference motion should actually move the hand"
+    assert err < 0.01, f"max eef deviation {err * 100:.2f} cm over 1 s"
+
+
+@pytest.mark.robosuite
+def test_warp_reaching_trajectory_matches_robosuite():
+    """EnvConfig.impl "warp" (the controller's inputs from a constraint-free Warp forward, then
+    Warp's step): the OSC reaching motion of test_reaching_trajectory_matches_robosuite, within
+    1 cm of robosuite's path."""
+    travel, err = _trajectory_error("Sawyer", "osc", impl="warp")
     assert travel > 0.05, "the reference motion should actually move the hand"
     assert err < 0.01, f"max eef deviation {err * 100:.2f} cm over 1 s"
 

@@ -109,8 +109,12 @@ def unpack(bits: np.ndarray) -> np.ndarray:
     return np.unpackbits(bits, axis=1)[:, : common.N_MARKERS].astype(bool)
 
 
-def evaluate_states(task_name: str, robot: str, ref: dict, tstate_fn=None, wipe_gate=None):
-    """Runs the JAX task functions on the reference states of one robot (one compile)."""
+def evaluate_states(task_name: str, robot: str, ref: dict, tstate_fn=None, wipe_gate=None,
+                    impl: str = "jax"):
+    """Runs the JAX task functions on the reference states of one robot (one compile).
+
+    impl "warp": contacts from MJX's Warp implementation instead (every state one world of
+    one batch, sharing Warp's contact arrays: warp_physics)."""
     sc = scene(robot, task_name)
     m = sc.mj_model.__copy__()
     task = T.make_task(task_name, sc)
@@ -118,9 +122,19 @@ def evaluate_states(task_name: str, robot: str, ref: dict, tstate_fn=None, wipe_
     mx = sc.mjx_model
     if task_name == "lift":
         mx = T.set_object_size(mx, task.idx, jnp.asarray(ref[pre + "cube_size"], jnp.float32))
-        m.geom_size[task.idx.obj_geoms[0]] = ref[pre + "cube_size"]
+        g = task.idx.obj_geoms[0]
+        m.geom_rbound[g] *= np.max(ref[pre + "cube_size"] / m.geom_size[g])
+        m.geom_size[g] = ref[pre + "cube_size"]
     qpos, qvel = map_states(ref, robot, m)
-    d0 = mjx.make_data(mx)
+    if impl == "warp":
+        from manimorph_jax import env as env_lib, warp_physics
+
+        mx = warp_physics.put_models(m, {})[0]
+        d0 = warp_physics.make_data(m, len(qpos), env_lib.CONTACT_CAP)
+        collide = warp_physics.collision
+    else:
+        d0 = mjx.make_data(mx)
+        collide = mjx.collision
     pose = None
     if task_name == "door":
         pose = (task.idx.door_root, ref[pre + "door_pos"], ref[pre + "door_quat"])
@@ -133,7 +147,7 @@ def evaluate_states(task_name: str, robot: str, ref: dict, tstate_fn=None, wipe_
     def f(fl, ts, gate):
         d = d0.replace(**fl)
         if task_name != "door":
-            d = mjx.collision(mx, d)
+            d = collide(mx, d)
         if task_name == "wipe":
             ts_full = task.mark_wiped(mx, d, ts)
             ts_gated = task.mark_wiped_gated(d.geom_xpos[task.idx.corner_geoms], gate, ts)
@@ -279,6 +293,69 @@ def test_wipe_parity_with_robosuite():
         if robot != "Sawyer":
             assert (wiped_after.sum(1) > unpack(ref[pre + "wiped_before"]).sum(1))[agree].any(), "no new wipes"
         check_features(out, task)
+
+
+WARP_ROBOTS = 2
+"""Reference robots the Warp contact tests compile a scene for."""
+
+
+@pytest.mark.robosuite
+def test_warp_lift_grasp_parity_with_robosuite():
+    """MJX's Warp implementation (EnvConfig.impl "warp"): each of robosuite's Lift states is one
+    world of one batch whose contacts share Warp's arrays; every world's grasp flag, reward and
+    success (warp_physics.per_world picks its own contacts) agree with robosuite's as the JAX
+    implementation's do (test_lift_parity_with_robosuite)."""
+    ref = load_ref("lift")
+    for robot in robots_for(ref)[:WARP_ROBOTS]:
+        pre = robot + "/"
+        out = evaluate_states("lift", robot, ref, impl="warp")
+        t = out["terms"]
+        grasp_ok = (t["grasp"] > 0) == ref[pre + "grasp"]
+        print(f"{robot}: warp grasp agrees on {grasp_ok.mean():.3f} of {len(grasp_ok)} states "
+              f"({int(ref[pre + 'grasp'].sum())} grasped)")
+        assert grasp_ok.mean() >= 0.97, f"{robot}: grasp agrees on {grasp_ok.mean():.3f}"
+        assert ((t["grasp"] > 0) & ref[pre + "grasp"]).sum() >= 3, f"{robot}: no grasp found"
+        np.testing.assert_array_equal(out["success"], ref[pre + "success"], err_msg=robot)
+        np.testing.assert_allclose(out["reward"][grasp_ok], ref[pre + "reward"][grasp_ok],
+                                   atol=1e-5, err_msg=robot)
+
+
+@pytest.mark.robosuite
+def test_warp_wipe_contacts_parity_with_robosuite():
+    """Wipe's contact count and arm-contact flag (per world from Warp's shared contact arrays)
+    against robosuite's on its states, as test_wipe_parity_with_robosuite checks the JAX
+    implementation's; rewards and terminations equal wherever the flags agree."""
+    ref = load_ref("wipe")
+    robots = [r for r in robots_for(ref) if r != "Sawyer"][:WARP_ROBOTS]
+    for robot in robots:
+        pre = robot + "/"
+
+        def tstate_fn(ts, pre=pre):
+            lay = ref[pre + "layouts"][ref[pre + "layout_idx"]]
+            return ts.replace(
+                markers=jnp.asarray(lay),
+                wiped=jnp.asarray(unpack(ref[pre + "wiped_before"])),
+                ee_force=jnp.asarray(ref[pre + "ee_force"]),
+                ee_force_last=jnp.asarray(ref[pre + "force_last"]),
+                ee_force_bias=jnp.asarray(ref[pre + "force_bias"]),
+                steps=jnp.full(len(ref[pre + "reward"]), 5, jnp.int32),
+            )
+
+        out = evaluate_states("wipe", robot, ref, tstate_fn, impl="warp")
+        t = out["terms"]
+        nj, nr = t["ncon"], ref[pre + "ncon"]
+        agree = (((nj > 0) == (nr > 0)) & ((nj > 1) == (nr > 1)) & ((nj > 50) == (nr > 50))
+                 & ((t["arm_contact"] > 0) == ref[pre + "arm_contact"]))
+        print(f"{robot}: warp contact flags agree on {agree.mean():.3f} of {len(agree)} states "
+              f"({int((nr > 0).sum())} with contacts, {int(ref[pre + 'arm_contact'].sum())} arm)")
+        assert agree.mean() >= 0.8, f"{robot}: contact flags agree on {agree.mean():.2f}"
+        assert (nr > 0)[agree].any() and ((nj > 0) & agree).any(), f"{robot}: no contact states"
+        wiped_after = unpack(ref[pre + "wiped_after"])
+        np.testing.assert_array_equal(out["wiped"][agree], wiped_after[agree], err_msg=robot)
+        np.testing.assert_allclose(out["reward"][agree], ref[pre + "reward"][agree], atol=1e-5,
+                                   err_msg=robot)
+        np.testing.assert_array_equal(out["terminated"][agree], ref[pre + "terminated"][agree],
+                                      err_msg=robot)
 
 
 @pytest.mark.robosuite

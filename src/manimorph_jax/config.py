@@ -82,7 +82,9 @@ class EnvConfig:
       stage_barriers: optimization barriers between the physics stages of each substep
         (manimorph_jax.env.EnvConfig.stage_barriers; off by default).
       max_contact_points: MJX's contact cap per world (default 32, manimorph_jax.env.CONTACT_CAP;
-        none: every contact slot).
+        none: every contact slot); under impl warp, the batch's shared contact slots per world.
+      impl: MJX's implementation of the physics: "jax" (default) or "warp" (MuJoCo Warp's
+        kernels; needs warp-lang: manimorph_jax.warp_physics, manimorph_jax.env.EnvConfig.impl).
     """
 
     kind: str = "mjx"
@@ -96,6 +98,7 @@ class EnvConfig:
     newton_loop: str = "while"  # one of manimorph_jax.mjx_solver.NEWTON_LOOPS
     stage_barriers: bool = False
     max_contact_points: int | None = 32  # = manimorph_jax.env.CONTACT_CAP
+    impl: str = "jax"  # one of manimorph_jax.warp_physics.IMPLS
 
     def __post_init__(self):
         if self.kind not in ENV_KINDS:
@@ -121,6 +124,12 @@ class EnvConfig:
                               f"while, fixed")
         if self.newton_loop != "while" and self.stage_barriers:
             raise ConfigError("env.newton_loop fixed and env.stage_barriers: choose one")
+        if self.impl not in ("jax", "warp"):
+            raise ConfigError(f"unknown env.impl {self.impl!r}; valid choices: jax, warp")
+        if self.impl == "warp" and (self.ls_loop != "scan" or self.newton_loop != "while"
+                                    or self.stage_barriers):
+            raise ConfigError("env.impl warp runs Warp's own solver: env.ls_loop, "
+                              "env.newton_loop and env.stage_barriers apply to impl jax only")
 
 
 @dataclasses.dataclass(frozen=True, kw_only=True)

@@ -35,6 +35,7 @@ import numpy as np
 from mujoco import mjx
 
 from manimorph_jax import mjx_solver
+from manimorph_jax import warp_physics
 
 OSC_OUTPUT_MAX = (0.05, 0.05, 0.05, 0.5, 0.5, 0.5)
 OSC_KP = 150.0
@@ -357,7 +358,8 @@ def arm_state(m: mjx.Model, d: mjx.Data, spec: ArmSpec) -> ArmState:
     # mj_jacSite restricted to the arm dofs: every arm joint is an ancestor of the grip site.
     jac = site_jac(m, d, spec.eef_site, dof)
     qd = d.qvel[dof]
-    mass = mjx.full_m(m, d)[dof[:, None], dof[None, :]]
+    full = warp_physics.full_m(m, d) if warp_physics.is_warp(d) else mjx.full_m(m, d)
+    mass = full[dof[:, None], dof[None, :]]
     base_pos = d.site_xpos[spec.base_site]
     if spec.base_dof.shape[0]:
         base_vel = site_jac(m, d, spec.base_site, spec.base_dof) @ d.qvel[spec.base_dof]
@@ -615,6 +617,38 @@ def physics_substep(
     return _solve_and_integrate(m, d, cut, ls_loop, newton_loop), cs
 
 
+def physics_substep_warp(
+    control: str,
+    m: mjx.Model,
+    m_free: mjx.Model,
+    spec: ArmSpec,
+    d: mjx.Data,
+    cs: ControllerState,
+    arm_action: jax.Array,
+    grip_action: jax.Array,
+    first: jax.Array,
+) -> tuple[mjx.Data, ControllerState]:
+    """`physics_substep` under MJX's Warp implementation (warp_physics).
+
+    MJX wraps Warp's whole `forward` and `step`, not its stages, so the controller's inputs
+    come from `mjx.forward` of `m_free` (the model with mjDSBL_CONSTRAINT: kinematics, CoM
+    frames, mass matrix and bias forces, no collision, constraint rows or solver) at the state
+    being integrated, and `mjx.step` of `m` then runs the full step with the new ctrl: the
+    same torques from the same state as robosuite's, the smooth stages computed twice.
+
+    Args:
+      m: the full warp model.  m_free: the constraint-free one (warp_physics.put_models).
+      Others: as physics_substep.
+    """
+    if m.opt.integrator != mujoco.mjtIntegrator.mjINT_EULER:
+        raise ValueError("physics_substep_warp implements robosuite's Euler integrator only")
+    s = arm_state(m_free, mjx.forward(m_free, d), spec)
+    cs = jax.lax.cond(first, lambda c: set_goal(control, spec, s, c, arm_action, grip_action),
+                      lambda c: c, cs)
+    ctrl, cs = compute_ctrl(control, m, spec, s, cs, d.ctrl)
+    return mjx.step(m, d.replace(ctrl=ctrl)), cs
+
+
 def _cut(barriers: bool) -> Callable[[Any], Any]:
     """Where the stages meet: an optimization barrier, or nothing."""
     return jax.lax.optimization_barrier if barriers else (lambda x: x)
@@ -682,12 +716,17 @@ def control_step(
     barriers: bool = False,
     ls_loop: str = "scan",
     newton_loop: str = "while",
+    m_free: mjx.Model | None = None,
 ) -> tuple[mjx.Data, ControllerState]:
     """One 20 Hz env step: n_substeps physics substeps, the goal set on the first only
-    (`barriers`, `ls_loop`, `newton_loop`: see physics_substep)."""
+    (`barriers`, `ls_loop`, `newton_loop`: see physics_substep; `m_free`: the constraint-free
+    model of the Warp implementation, whose substep is physics_substep_warp)."""
 
     def body(i, carry):
         d, cs = carry
+        if m_free is not None:
+            return physics_substep_warp(control, m, m_free, spec, d, cs, arm_action,
+                                        grip_action, i == 0)
         return physics_substep(control, m, spec, d, cs, arm_action, grip_action, i == 0,
                                barriers, ls_loop, newton_loop)
 

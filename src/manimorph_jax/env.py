@@ -21,6 +21,7 @@ session 20).
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 from typing import Any
 
@@ -32,6 +33,7 @@ from mujoco import mjx
 
 from manimorph_jax import controllers as ctl
 from manimorph_jax import graph as graph_lib
+from manimorph_jax import warp_physics
 from manimorph_jax.layout import A_SLOT, GRIPPER_SLOT, JOINT_SLOT, N_MAX, ROBOTS, TASKS, Obs
 from manimorph_jax.mjx_solver import LS_LOOPS, NEWTON_LOOPS
 
@@ -115,7 +117,13 @@ class EnvConfig:
       max_contact_points: MJX's contact cap (scenes.with_contact_cap): at most this many
         contacts per world, the most penetrating, instead of a slot for every contact each
         geom pair could make (Lift 44-64, Door 96-140, Wipe 32-41 slots, 3 constraint rows
-        each). Default CONTACT_CAP (32); None: no cap, every slot.
+        each). Default CONTACT_CAP (32); None: no cap, every slot. Under impl "warp": the
+        batch's shared contact slots per world (naconmax = batch x this; None: the scene's
+        slot count), the batch's contacts not capped per world.
+      impl: MJX's implementation of the physics: "jax" (every stage traced into XLA, the
+        default) or "warp" (MuJoCo Warp's kernels behind FFI calls; needs warp-lang; see
+        manimorph_jax.warp_physics). Under "warp" the solver is Warp's own: ls_loop,
+        newton_loop and stage_barriers keep their defaults.
     """
 
     control: str = "osc"
@@ -130,6 +138,7 @@ class EnvConfig:
     newton_loop: str = "while"
     stage_barriers: bool = False
     max_contact_points: int | None = CONTACT_CAP
+    impl: str = "jax"
 
     def __post_init__(self):
         if self.control not in ctl.CONTROLS:
@@ -153,6 +162,12 @@ class EnvConfig:
                              f"{', '.join(NEWTON_LOOPS)}")
         if self.newton_loop != "while" and self.stage_barriers:
             raise ValueError("newton_loop 'fixed' and stage_barriers: choose one")
+        if self.impl not in warp_physics.IMPLS:
+            raise ValueError(f"unknown impl {self.impl!r}; valid: {', '.join(warp_physics.IMPLS)}")
+        if self.impl == "warp" and (self.ls_loop != "scan" or self.newton_loop != "while"
+                                    or self.stage_barriers):
+            raise ValueError("impl 'warp' runs Warp's own solver: ls_loop, newton_loop and "
+                             "stage_barriers apply to impl 'jax' only")
 
 
 @flax.struct.dataclass
@@ -214,13 +229,25 @@ class Env:
         if self.arm.grip_qpos.shape[0]:
             init_qpos[self.arm.grip_qpos] = self.arm.grip_init_qpos
         self._init_qpos = init_qpos
-        from manimorph_jax.scenes import with_contact_cap  # None: the scene itself, any kind
+        from manimorph_jax.scenes import contact_slots, with_contact_cap
 
-        capped = with_contact_cap(scene, cfg.max_contact_points)
-        # True where the cap cut slots (a scene with no more slots than the cap is left as is).
-        self.capped = capped is not scene
-        self.mjx_model = with_solver_caps(capped.mjx_model, cfg.solver_iterations,
-                                          cfg.ls_iterations, cfg.solver_tolerance)
+        self.batch = 1
+        self._for_batch: dict[int, Env] = {}
+        if cfg.impl == "warp":
+            self.mjx_model, self.free_model = warp_physics.put_models(m, {
+                "iterations": cfg.solver_iterations, "ls_iterations": cfg.ls_iterations,
+                "tolerance": cfg.solver_tolerance})
+            self.capped = False
+            self.warp_contacts = int(cfg.max_contact_points or
+                                     max(sum(contact_slots(m).values()), 1))
+        else:
+            # None: the scene itself, any kind.
+            capped = with_contact_cap(scene, cfg.max_contact_points)
+            # True where the cap cut slots (a scene with no more slots than the cap is as is).
+            self.capped = capped is not scene
+            self.mjx_model = with_solver_caps(capped.mjx_model, cfg.solver_iterations,
+                                              cfg.ls_iterations, cfg.solver_tolerance)
+            self.free_model = None
         self.model_fields: tuple[str, ...] = (
             tuple(getattr(task, "model_fields", ())) if cfg.randomize_model else ())
         obj_ctx = task.object_context(scene)
@@ -229,7 +256,31 @@ class Env:
         self.horizon = int(cfg.horizon if cfg.horizon is not None else task.horizon)
         self.task_id = int(getattr(task, "task_id", _task_id(task)))
         self.robot_id = ROBOTS.index(self.robot) if self.robot in ROBOTS else -1
-        self._data0 = mjx.make_data(self.mjx_model)
+        self._data0 = self._make_data0()
+
+    def _make_data0(self):
+        if self.cfg.impl == "warp":
+            return warp_physics.make_data(self.scene.mj_model, self.batch, self.warp_contacts)
+        return mjx.make_data(self.mjx_model)
+
+    def for_batch(self, batch: int) -> "Env":
+        """This env for a vmapped batch of `batch` worlds (env.batch_reset and batch_step use it).
+
+        The JAX implementation's env is the same for every batch (returned as is). Under impl
+        "warp" the data's contact arrays are shared by the batch's worlds and sized by it
+        (warp_physics), so each batch size has its own copy of the env, cached here.
+        """
+        if self.cfg.impl != "warp" or batch == self.batch:
+            return self
+        if batch < 1:
+            raise ValueError(f"batch must be >= 1, got {batch}")
+        if batch not in self._for_batch:
+            e = copy.copy(self)
+            e.batch = int(batch)
+            e._for_batch = self._for_batch
+            e._data0 = e._make_data0()
+            self._for_batch[batch] = e
+        return self._for_batch[batch]
 
     # ------------------------------------------------------------------ actions
     def split_action(self, action: jax.Array) -> tuple[jax.Array, jax.Array]:
@@ -297,6 +348,8 @@ class Env:
     def contact_cap_full(self, d: mjx.Data) -> jax.Array:
         """[] bool: the contact cap is on and every one of its slots holds a touching contact
         (dist below the margin), so a contact may have been dropped (CONTACT_CAP)."""
+        if warp_physics.is_warp(d):
+            return warp_physics.contact_overflow(d)
         if not self.capped:
             return jnp.zeros((), bool)
         c = d._impl.contact
@@ -318,7 +371,7 @@ class Env:
         """
         d = mjx.com_pos(m, mjx.kinematics(m, d))
         if getattr(self.task, "observes_contacts", True):
-            d = mjx.collision(m, d)
+            d = warp_physics.collision(m, d) if self.cfg.impl == "warp" else mjx.collision(m, d)
         return d
 
     def reset(self, key: jax.Array) -> State:
@@ -372,7 +425,7 @@ class Env:
         arm_a, grip_a = self.split_action(jnp.asarray(action, state.data.qpos.dtype))
         d, cs = ctl.control_step(self.cfg.control, m, self.arm, state.data, state.info["ctrl"],
                                  arm_a, grip_a, self.cfg.n_substeps, self.cfg.stage_barriers,
-                                 self.cfg.ls_loop, self.cfg.newton_loop)
+                                 self.cfg.ls_loop, self.cfg.newton_loop, self.free_model)
         tstate = self.task.after_step(m, d, state.info["tstate"])
         terms = self.task.reward_terms(m, d, tstate)
         reward = jnp.asarray(self.task.reward(terms), jnp.float32)
@@ -409,7 +462,8 @@ class Env:
             "model": pick(fresh.info["model"], state.info["model"]),
         }
         return State(
-            data=pick(fresh.data, d),
+            # Data.where: under impl "warp" the batch's shared contact arrays stay d's.
+            data=d.where(reset, fresh.data),
             obs=pick(fresh.obs, obs),
             reward=reward,
             done=terminated,
@@ -468,7 +522,7 @@ def make_env(robot: str, task: str, cfg: EnvConfig = EnvConfig(), *, variant: st
 
 def batch_reset(env: Env, key: jax.Array, batch: int) -> State:
     """[batch] worlds: vmap of env.reset over split keys (see batch_step on the inner jit)."""
-    return jax.vmap(jax.jit(env.reset))(jax.random.split(key, batch))
+    return jax.vmap(jax.jit(env.for_batch(batch).reset))(jax.random.split(key, batch))
 
 
 def fresh_key(state: State) -> jax.Array:
@@ -485,4 +539,5 @@ def batch_step(env: Env, state: State, action: jax.Array, fresh: State | None = 
     tracer (Sawyer Lift OSC on a 2-core CPU: 9.6 s instead of 13.2 s). The compiled program is
     the same, as XLA inlines the inner call.
     """
+    env = env.for_batch(action.shape[0])
     return jax.vmap(jax.jit(env.step))(state, action, fresh)  # fresh None: a leafless pytree

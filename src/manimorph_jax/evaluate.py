@@ -653,7 +653,8 @@ def _remote_build(cfg: Any, env: Any, worlds_per_group: int) -> Any:
 
     n_groups = len(cfg.env.groups)
     workers = compile_procs.default_workers(n_groups)
-    if not workers or n_groups < 2 or cfg.env.kind != "mjx" or jax.process_count() != 1:
+    if (not workers or n_groups < 2 or cfg.env.kind != "mjx" or jax.process_count() != 1
+            or cfg.env.impl != "jax"):  # Warp's FFI calls stay in the process that traces them
         return None
     return train.remote_build(cfg, env, workers, "manimorph_jax.evaluate:part_programs",
                               worlds_per_group=worlds_per_group)

@@ -65,7 +65,7 @@ def make_env(cfg: ExperimentConfig, envs_per_group: int, *, only_group: int | No
         ls_iterations=cfg.env.ls_iterations, solver_tolerance=cfg.env.solver_tolerance,
         ls_loop=cfg.env.ls_loop, newton_loop=cfg.env.newton_loop,
         stage_barriers=cfg.env.stage_barriers,
-        max_contact_points=cfg.env.max_contact_points),
+        max_contact_points=cfg.env.max_contact_points, impl=cfg.env.impl),
         metric_names=metric_names)
     return MjxEnv(multi, reach_reward=cfg.env.reward == "reach",
                   _sizes=tuple(sizes) if sizes else None)
@@ -203,6 +203,10 @@ def _build(key) -> Trainer:
     except ValueError as e:
         raise ConfigError(str(e)) from None
     n_dev = mesh.devices.size
+    if env_cfg.impl == "warp" and n_dev > 1:
+        # Warp's contact arrays are shared by a group's worlds, not split along them.
+        raise ConfigError(f"env.impl warp runs on one device ({n_dev} visible): set "
+                          "--run.num-devices 1")
     if cfg.envs_per_group % n_dev:
         raise ConfigError(
             f"{cfg.envs_per_group} worlds per group do not split over {n_dev} devices; make "
@@ -332,9 +336,11 @@ def trace_workers(cfg: ExperimentConfig, trainer: Trainer) -> int:
 
         n = compile_procs.default_workers(n_groups)
     if n and (cfg.env.kind != "mjx" or trainer.fns.mesh.devices.size != 1
-              or jax.process_count() != 1):
+              or jax.process_count() != 1 or cfg.env.impl != "jax"):
         if cfg.run.trace_workers:
-            raise ConfigError("run.trace_workers needs env.kind=mjx, one device and one process")
+            # impl warp: jax.export does not carry Warp's FFI calls to another process.
+            raise ConfigError("run.trace_workers needs env.kind=mjx, env.impl=jax, one device "
+                              "and one process")
         return 0
     return n
 

@@ -18,6 +18,8 @@ import jax.numpy as jnp
 import mujoco
 import numpy as np
 
+from manimorph_jax import warp_physics
+
 HORIZON = 500
 """Episode length used by the paper's authors for every task (robosuite's default is 1000)."""
 
@@ -289,8 +291,18 @@ def contact_active(c) -> jax.Array:
     return c.dist < c.includemargin
 
 
+def _warp_slots(data) -> tuple[jax.Array, jax.Array]:
+    """(geom [S, 2], active [S]) of Warp's contact slots, shared by the batch's worlds
+    (warp_physics); `warp_physics.per_world` picks out a world's."""
+    impl = data._impl
+    return impl.contact__geom, impl.contact__dist < impl.contact__includemargin
+
+
 def n_contacts(data) -> jax.Array:
     """[] int32: number of active contacts (robosuite's sim.data.ncon)."""
+    if warp_physics.is_warp(data):
+        _, active = _warp_slots(data)
+        return warp_physics.per_world(data, active.astype(jnp.int32))
     c = contacts(data)
     if c.dist.shape[0] == 0:
         return jnp.zeros((), jnp.int32)
@@ -314,17 +326,28 @@ def check_contact(data, geoms_1: np.ndarray, geoms_2: np.ndarray | None = None) 
     Returns:
       [] bool.
     """
-    c = contacts(data)
-    if c.dist.shape[0] == 0 or len(geoms_1) == 0:
+    if len(geoms_1) == 0:
         return jnp.zeros((), bool)
-    g1, g2 = c.geom[:, 0], c.geom[:, 1]
+    if warp_physics.is_warp(data):
+        geom, active = _warp_slots(data)
+        hit = _pair_hit(geom, geoms_1, geoms_2) & active
+        return warp_physics.per_world(data, hit.astype(jnp.int32)) > 0
+    c = contacts(data)
+    if c.dist.shape[0] == 0:
+        return jnp.zeros((), bool)
+    return jnp.any(_pair_hit(c.geom, geoms_1, geoms_2) & contact_active(c))
+
+
+def _pair_hit(geom: jax.Array, geoms_1: np.ndarray, geoms_2: np.ndarray | None) -> jax.Array:
+    """[S] bool: slot's geom pair joins geoms_1 with geoms_2 (None: with anything)."""
+    g1, g2 = geom[:, 0], geom[:, 1]
     a1, b1 = _member(g1, geoms_1), _member(g2, geoms_1)
     if geoms_2 is None:
         hit = a1 | b1
     else:
         a2, b2 = _member(g1, geoms_2), _member(g2, geoms_2)
         hit = (a1 & b2) | (a2 & b1)
-    return jnp.any(hit & contact_active(c))
+    return hit
 
 
 def check_grasp(data, pad_groups: tuple, object_geoms: np.ndarray) -> jax.Array:

@@ -1,0 +1,168 @@
+"""The envs' physics under MJX's Warp implementation (`EnvConfig.impl = "warp"`).
+
+MJX 3.17 runs MuJoCo Warp's kernels behind XLA FFI calls (`mjx.put_model(m, impl="warp")`):
+a vmapped `mjx.step` becomes one FFI call over every world of the batch instead of MJX's
+traced JAX stages (on an H200: 3.3-5.9M physics steps/s at 16384 worlds against 1.92M;
+BENCHMARKS.md, "Pure physics", session 23). What the envs need from it beyond `mjx.step`:
+
+- Warp's contact arrays (`contact__geom`, `contact__dist`, ... and `contact__worldid`) are
+  shared by all worlds of the batch: `naconmax` slots in all, filled in any order, `nacon` of
+  them used. Inside the envs' vmapped per-world functions those arrays are not batched, so a
+  world's own contacts are found by `per_world`, a custom vmap rule that reduces over the slots
+  by their world id (one scatter over the slots, not a pass over all slots per world).
+  The data's size therefore depends on the batch: `make_data(..., batch)`, and the Env keeps
+  one copy per batch size (`Env.for_batch`). Nested vmaps of a warp env are not supported.
+- The controller reads the state's kinematics and dynamics (site frames, Jacobian, mass
+  matrix, bias forces) before the torques are set. MJX wraps Warp's `forward` and `step` but
+  not its position/velocity stages, so the substep runs `mjx.forward` of a second model with
+  the constraint stage disabled (`mjDSBL_CONSTRAINT`: no collision, constraint rows or solver)
+  for the controller's inputs, then `mjx.step` of the full model with the new ctrl
+  (controllers.physics_substep_warp).
+- The contact cap (scenes.with_contact_cap) and manimorph_jax.mjx_solver are JAX-implementation
+  code: under Warp, `EnvConfig.max_contact_points` sizes the shared contact arrays instead
+  (`naconmax` = batch x max_contact_points) and the solver is Warp's own (Newton, the same
+  iteration caps and tolerance).
+
+warp-lang is an optional dependency (the `warp` extra of pyproject.toml); importing this
+module does not need it, building a warp env does (`require`).
+"""
+
+from __future__ import annotations
+
+import copy
+import importlib.util
+import warnings
+from typing import Any
+
+import jax
+import jax.numpy as jnp
+import mujoco
+import numpy as np
+from mujoco import mjx
+
+IMPLS = ("jax", "warp")
+"""EnvConfig.impl choices: MJX's JAX implementation (default) or its Warp implementation."""
+
+
+class WarpUnavailable(RuntimeError):
+    """warp-lang is not installed (the envs' impl="warp" needs it)."""
+
+
+def require() -> None:
+    """Raises WarpUnavailable with the fix when warp-lang cannot be imported."""
+    if importlib.util.find_spec("warp") is None:
+        raise WarpUnavailable(
+            "impl 'warp' needs the warp-lang package (MJX's Warp implementation): "
+            "pip install 'manimorph_jax[warp]' (make venv-warp), or use impl 'jax'")
+
+
+def is_warp(data: Any) -> bool:
+    """True for an mjx.Data of the Warp implementation (static: decided at trace time)."""
+    return hasattr(getattr(data, "_impl", None), "contact__worldid")
+
+
+def rows_per_world(m: mujoco.MjModel, contacts_per_world: int) -> int:
+    """Constraint rows per world (Warp's njmax) for up to `contacts_per_world` contacts: each
+    contact's rows (pyramidal cone 2 (condim - 1), elliptic condim; the largest condim of the
+    model's geoms) plus a friction-loss and a limit row per dof and one per equality row."""
+    condim = int(np.max(m.geom_condim)) if m.ngeom else 3
+    per_contact = condim if m.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC else 2 * (condim - 1)
+    return int(contacts_per_world * max(per_contact, 1) + 2 * m.nv + 6 * m.neq + 8)
+
+
+def put_models(m: mujoco.MjModel, opt: dict[str, Any]) -> tuple[Any, Any]:
+    """(full model, constraint-free model for the controller's forward), both impl="warp".
+
+    Args:
+      m: the scene's MjModel (not modified).
+      opt: solver options to set first (iterations, ls_iterations, tolerance; None values are
+        left at the scene's).
+    """
+    require()
+    import warp
+
+    warp.config.quiet = True  # no line per kernel module loaded or compiled
+    full = copy.deepcopy(m)
+    for k, v in opt.items():
+        if v is not None:
+            setattr(full.opt, k, v)
+    free = copy.deepcopy(full)
+    free.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONSTRAINT)
+    with warnings.catch_warnings():
+        # MuJoCo Warp warns of every geom with zero sliding friction: robosuite's Sawyer gripper
+        # fingers have it (exported as they are; a contact takes the larger of its two geoms').
+        warnings.filterwarnings("ignore", message=r"geom \d+: friction\[0\]")
+        return mjx.put_model(full, impl="warp"), mjx.put_model(free, impl="warp")
+
+
+def make_data(m: mujoco.MjModel, batch: int, contacts_per_world: int) -> Any:
+    """A warp mjx.Data whose shared contact arrays hold `batch x contacts_per_world` slots."""
+    require()
+    # Concrete arrays even when first asked for inside a trace (Env.for_batch under jit).
+    with jax.ensure_compile_time_eval():
+        return mjx.make_data(m, impl="warp", naconmax=int(batch) * int(contacts_per_world),
+                             njmax=rows_per_world(m, contacts_per_world))
+
+
+def collision(m: Any, d: Any) -> Any:
+    """Warp's collision stage (mjx.collision dispatches to the JAX implementation only)."""
+    from mujoco.mjx.warp import collision_driver
+
+    return collision_driver.collision(m, d)
+
+
+def full_m(m: Any, d: Any) -> jax.Array:
+    """[nv, nv] dense mass matrix of a warp mjx.Data.
+
+    Warp keeps it as MuJoCo's sparse lower triangle (`M`, rows by M_rownnz / M_colind, the
+    static index arrays of the mjx.Model); mjx.full_m would return those values as they are.
+    """
+    rows = np.repeat(np.arange(m.nv), np.asarray(m.M_rownnz))
+    cols = np.asarray(m.M_colind)
+    low = jnp.zeros((m.nv, m.nv), d._impl.M.dtype).at[rows, cols].set(d._impl.M)
+    return low + jnp.tril(low, -1).T
+
+
+# ----------------------------------------------------------------------------- per-world reduce
+
+
+@jax.custom_batching.custom_vmap
+def _reduce(token: jax.Array, values: jax.Array, world: jax.Array) -> jax.Array:
+    # One world (no vmap): every used slot is world 0's.
+    del token
+    return jnp.sum(jnp.where(world == 0, values, 0))
+
+
+@_reduce.def_vmap
+def _reduce_vmap(axis_size, in_batched, token, values, world):
+    del token
+    if in_batched[1] or in_batched[2]:
+        raise NotImplementedError(
+            "warp_physics.per_world: the contact values must be the batch's shared arrays "
+            "(not batched); nested vmaps of a warp env are not supported")
+    seg = jnp.where((world >= 0) & (world < axis_size), world, axis_size)
+    out = jnp.zeros((axis_size + 1,), values.dtype).at[seg].add(values)
+    return out[:axis_size], True
+
+
+def per_world(data: Any, values: jax.Array) -> jax.Array:
+    """[] this world's sum of `values` over the shared contact slots (Warp's layout).
+
+    Args:
+      data: warp mjx.Data (one world inside the envs' vmap; the shared contact arrays).
+      values: [naconmax] int or float per contact slot, computed from the shared arrays (so not
+        batched); slots beyond `nacon` are ignored.
+    Returns:
+      [] the sum over this world's used slots (batched to [B] by the enclosing vmap).
+    """
+    impl = data._impl
+    used = jnp.arange(values.shape[0]) < impl.nacon[0]
+    world = jnp.where(used, impl.contact__worldid, -1)
+    # qpos is batched under the envs' vmap: it hands the rule the batch size.
+    return _reduce(data.qpos[:1], values, world)
+
+
+def contact_overflow(data: Any) -> jax.Array:
+    """[] bool: the batch's contacts filled every shared slot (Warp drops the rest)."""
+    impl = data._impl
+    return impl.nacon[0] >= impl.contact__worldid.shape[0]

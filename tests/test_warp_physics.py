@@ -1,0 +1,120 @@
+"""The envs under MJX's Warp implementation (EnvConfig.impl "warp", manimorph_jax.warp_physics).
+
+Against robosuite itself: tests/test_tasks.py (Lift's grasp and Wipe's contacts, per world from
+Warp's shared contact arrays) and tests/test_env.py (the OSC reaching path). Here: the per-world
+reduction over the shared slots, the env's batch copies, a batched env step (worlds do not see
+each other's contacts; auto-reset), and the errors.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib.util
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from manimorph_jax import config, env as env_lib, warp_physics
+from manimorph_jax.layout import A_SLOT, N_MAX
+
+
+@dataclasses.dataclass
+class _Impl:
+    nacon: jax.Array
+    contact__worldid: jax.Array
+
+
+@jax.tree_util.register_pytree_node_class
+@dataclasses.dataclass
+class _Data:
+    """Just what per_world reads: qpos (batched under vmap) and the shared slots."""
+
+    qpos: jax.Array
+    _impl: _Impl
+
+    def tree_flatten(self):
+        return (self.qpos,), self._impl
+
+    @classmethod
+    def tree_unflatten(cls, impl, children):
+        return cls(children[0], impl)
+
+
+def test_per_world_sums_each_worlds_used_slots():
+    world = jnp.array([2, 0, 2, 1, 0, 3], jnp.int32)  # slot 5 is past nacon
+    values = jnp.array([1, 10, 100, 1000, 10000, 5], jnp.int32)
+    impl = _Impl(nacon=jnp.array([5], jnp.int32), contact__worldid=world)
+    qpos = jnp.zeros((4, 2))
+    out = jax.jit(jax.vmap(lambda q: warp_physics.per_world(_Data(q, impl), values)))(qpos)
+    np.testing.assert_array_equal(np.asarray(out), [10010, 1000, 101, 0])
+    # One world, no vmap: every used slot is world 0's.
+    one = _Impl(nacon=jnp.array([2], jnp.int32), contact__worldid=jnp.zeros(3, jnp.int32))
+    assert int(warp_physics.per_world(_Data(qpos[0], one), jnp.array([3, 4, 50]))) == 7
+
+
+def test_per_world_refuses_batched_slot_values():
+    impl = _Impl(nacon=jnp.array([2], jnp.int32), contact__worldid=jnp.zeros(2, jnp.int32))
+    with pytest.raises(NotImplementedError, match="shared arrays"):
+        jax.vmap(lambda q, v: warp_physics.per_world(_Data(q, impl), v))(
+            jnp.zeros((3, 1)), jnp.ones((3, 2), jnp.int32))
+
+
+def test_bad_impl_and_options_are_refused(monkeypatch):
+    with pytest.raises(ValueError, match="unknown impl 'cuda'; valid: jax, warp"):
+        env_lib.EnvConfig(impl="cuda")
+    with pytest.raises(ValueError, match="apply to impl 'jax' only"):
+        env_lib.EnvConfig(impl="warp", ls_loop="while")
+    with pytest.raises(config.ConfigError, match="unknown env.impl 'x'; valid choices: jax, warp"):
+        config.apply_overrides(config.get_experiment("sawyer_lift_osc"), ["--env.impl", "x"])
+    real = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec",
+                        lambda name, *a: None if name == "warp" else real(name, *a))
+    with pytest.raises(warp_physics.WarpUnavailable, match=r"pip install 'manimorph_jax\[warp\]'"):
+        env_lib.make_env("Sawyer", "lift", env_lib.EnvConfig(impl="warp"))
+
+
+@pytest.fixture(scope="module")
+def lift():
+    return env_lib.make_env("Sawyer", "lift", env_lib.EnvConfig(impl="warp", horizon=2))
+
+
+def test_batch_copies_size_the_shared_contact_arrays(lift):
+    assert lift.for_batch(1) is lift and lift.batch == 1
+    e3 = lift.for_batch(3)
+    assert e3 is lift.for_batch(3) and e3 is e3.for_batch(3) and e3.batch == 3
+    assert e3._data0._impl.contact__worldid.shape[0] == 3 * env_lib.CONTACT_CAP
+    assert lift._data0._impl.contact__worldid.shape[0] == env_lib.CONTACT_CAP
+    assert e3.free_model.opt.disableflags != lift.mjx_model.opt.disableflags
+    assert (int(lift.mjx_model.opt.iterations), int(lift.mjx_model.opt.ls_iterations)) == \
+        env_lib.SOLVER_CAPS
+
+
+def test_batched_step_keeps_worlds_apart_and_auto_resets(lift):
+    """Three worlds of a batch (their contacts in shared arrays: the cube on the table) step
+    as each does alone in a batch of one, and at the horizon (2) every world restarts."""
+    keys = jax.random.split(jax.random.PRNGKey(0), 3)
+    action = jax.random.uniform(jax.random.PRNGKey(1), (3, N_MAX, A_SLOT), minval=-1, maxval=1)
+    reset = jax.jit(lambda k: jax.vmap(lift.for_batch(k.shape[0]).reset)(k))
+    step = jax.jit(lambda s, a: env_lib.batch_step(lift, s, a))
+    s3 = reset(keys)
+    s1 = reset(keys[1:2])
+    a1 = step(s3, action)
+    b1 = step(s1, action[1:2])
+    assert a1.data._impl.contact__worldid.shape[0] == 3 * env_lib.CONTACT_CAP
+    np.testing.assert_allclose(np.asarray(a1.data.qpos[1]), np.asarray(b1.data.qpos[0]), atol=1e-6)
+    np.testing.assert_allclose(np.asarray(a1.reward[1]), np.asarray(b1.reward[0]), rtol=1e-5)
+    assert np.asarray(a1.data._impl.nacon)[0] > 0, "the cubes should touch their tables"
+    assert not np.asarray(a1.truncation).any() and np.all(np.asarray(a1.info["steps"]) == 1)
+    moved = np.abs(np.asarray(a1.data.qpos) - np.asarray(s3.data.qpos)).max()
+    assert moved > 1e-3
+    a2 = step(a1, action)
+    assert np.asarray(a2.truncation).all() and np.all(np.asarray(a2.info["steps"]) == 0)
+    # The restarted worlds hold their fresh resets' state (Data.where; the step program's own
+    # copy of the reset may round differently).
+    fresh = reset(jax.vmap(env_lib.fresh_key)(a1))
+    np.testing.assert_allclose(np.asarray(a2.data.qpos), np.asarray(fresh.data.qpos), atol=1e-6)
+    assert np.abs(np.asarray(a2.data.qpos) - np.asarray(a1.data.qpos)).max() > 1e-3
+    assert np.all(np.asarray(a2.metrics["env/nan_reset"]) == 0)
+    assert np.all(np.asarray(a2.metrics["env/contact_cap_full"]) == 0)
