@@ -312,6 +312,9 @@ def main(argv=None) -> int:
     p.add_argument("--impl", choices=("jax", "warp"), default="jax",
                    help="MJX's implementation of the physics, env and physics baseline "
                         "(EnvConfig.impl; warp needs warp-lang and runs traced here: --workers 0)")
+    p.add_argument("--warp-graph-mode", default=None,
+                   help="impl warp on a GPU: the CUDA graph mode of MJX's Warp calls "
+                        "(warp.JaxCallableGraphMode name; default warp_physics.GRAPH_MODE)")
     p.add_argument("--out", default=str(RESULTS / "bench_env"), help="output path without suffix")
     p.add_argument("--workers", type=int, default=None,
                    help="trace each group in its own process, this many at once, and run the "
@@ -330,6 +333,10 @@ def main(argv=None) -> int:
         menv.groups_for(groups, args.batch)
     except ValueError as e:
         p.error(str(e))
+    if args.warp_graph_mode:
+        from manimorph_jax import warp_physics
+
+        warp_physics.GRAPH_MODE = args.warp_graph_mode
     if args.impl == "warp":
         # Warp's FFI targets are registered by the process that traces its calls, so the
         # programs are traced and compiled in this one.
@@ -393,6 +400,7 @@ def _report(args, groups, describe, batch, t_build, env_res, phys, extra) -> int
         "substeps": args.substeps, "iterations": args.iterations,
         "ls_iterations": args.ls_iterations, "tolerance": args.tolerance, "ls_loop": args.ls_loop,
         "newton_loop": args.newton_loop, "impl": args.impl,
+        "warp_graph_mode": args.warp_graph_mode,
         "stage_barriers": args.stage_barriers, "max_contact_points": args.max_contact_points, "device": f"{dev.platform}:{getattr(dev, 'device_kind', '')}",
         "machine": logging_utils.machine_id(),
         "jax": jax.__version__, "python": platform.python_version(), "build_s": t_build,

@@ -8,6 +8,7 @@
 #   env      bench_env.py --impl warp: multi_osc at ENV_BATCH (8196) worlds, the 12 groups as one
 #            program: env steps/s, the same groups' pure Warp physics, their ratio, the compile
 #            (issue 3)                                                              T_ENV (170)
+#   envnone  env with no CUDA graphs (--warp-graph-mode NONE; warp_physics.GRAPH_MODE)
 #   train    bench_train.py --env.impl warp: multi_osc at TRAIN_ENVS (8196), TRAIN_ITERS (3)
 #            iterations: compile and training env steps/s (issue 5)                T_TRAIN (200)
 #   eval     bench_eval.py --env.impl warp: EVAL_EPISODES (1000) deterministic episodes of
@@ -35,6 +36,9 @@ for s in ${WARP_STAGES:-env train eval physics}; do
     case $s in
     env) stage env "${T_ENV:-170}" $PY benchmarks/bench_env.py --impl warp --workers 0 \
             --batch "${ENV_BATCH:-8196}" --steps "${ENV_STEPS:-20}" --control osc --out "$RES/bench_env_warp" ;;
+    envnone) stage envnone "${T_ENV:-170}" $PY benchmarks/bench_env.py --impl warp --workers 0 \
+            --batch "${ENV_BATCH:-8196}" --steps "${ENV_STEPS:-20}" --control osc --warp-graph-mode NONE \
+            --out "$RES/bench_env_warp_nograph" ;;
     train) stage train "${T_TRAIN:-200}" $PY benchmarks/bench_train.py --exp multi_osc \
             --num-envs "${TRAIN_ENVS:-8196}" --iterations "${TRAIN_ITERS:-3}" --out "$RES/bench_train_warp" \
             --env.impl warp ;;
@@ -44,6 +48,6 @@ for s in ${WARP_STAGES:-env train eval physics}; do
     physics) XLA_PYTHON_CLIENT_MEM_FRACTION=${XLA_PYTHON_CLIENT_MEM_FRACTION:-0.5} \
             stage physics "${T_PHYS:-70}" $PY benchmarks/bench_warp.py \
             --scenes ${PHYS_SCENES:-Sawyer_Lift Sawyer_Door Sawyer_Wipe} --batches 16384 4096 1024 --out "$RES/warp_phys" ;;
-    *) echo "warp_suite: unknown stage $s; valid: env train eval physics" >&2; exit 2 ;;
+    *) echo "warp_suite: unknown stage $s; valid: env envnone train eval physics" >&2; exit 2 ;;
     esac
 done

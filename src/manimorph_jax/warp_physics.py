@@ -70,14 +70,32 @@ def rows_per_world(m: mujoco.MjModel, contacts_per_world: int) -> int:
     return int(contacts_per_world * max(per_contact, 1) + 2 * m.nv + 6 * m.neq + 8)
 
 
-def put_models(m: mujoco.MjModel, opt: dict[str, Any]) -> tuple[Any, Any]:
+GRAPH_MODE = "WARP_STAGED"
+"""How MJX's Warp calls use CUDA graphs on a GPU (warp.JaxCallableGraphMode): each call site
+captures one graph, with staging buffers that its inputs and outputs are copied through (on a
+CPU, MJX's default).
+
+MJX's default, WARP, captures a graph per set of buffer addresses, keeps the last 32 per call
+site and drops older ones. Each graph holds a wrapper of XLA's stream, and warp-lang 1.20.1
+registers the stream once per address but unregisters it when any wrapper is freed: when the
+env's programs, whose buffers change from call to call, had filled the cache, the next capture
+failed with "Warp error: unknown stream" (session 25 on an H200: the multi-env rollout and the
+training iteration; bench_warp's fixed buffers never filled it)."""
+
+
+def put_models(m: mujoco.MjModel, opt: dict[str, Any],
+               graph_mode: str | None = None) -> tuple[Any, Any]:
     """(full model, constraint-free model for the controller's forward), both impl="warp".
 
     Args:
       m: the scene's MjModel (not modified).
       opt: solver options to set first (iterations, ls_iterations, tolerance; None values are
         left at the scene's).
+      graph_mode: a warp.JaxCallableGraphMode name (None: GRAPH_MODE on a GPU, MJX's default
+        on a CPU, where a graph mode given explicitly is refused by the CPU FFI calls).
     """
+    if graph_mode is None and jax.default_backend() == "gpu":
+        graph_mode = GRAPH_MODE
     require()
     import warp
 
@@ -92,7 +110,9 @@ def put_models(m: mujoco.MjModel, opt: dict[str, Any]) -> tuple[Any, Any]:
         # MuJoCo Warp warns of every geom with zero sliding friction: robosuite's Sawyer gripper
         # fingers have it (exported as they are; a contact takes the larger of its two geoms').
         warnings.filterwarnings("ignore", message=r"geom \d+: friction\[0\]")
-        return mjx.put_model(full, impl="warp"), mjx.put_model(free, impl="warp")
+        kw = {} if graph_mode is None else {
+            "graph_mode": getattr(warp.JaxCallableGraphMode, graph_mode)}
+        return mjx.put_model(full, impl="warp", **kw), mjx.put_model(free, impl="warp", **kw)
 
 
 def make_data(m: mujoco.MjModel, batch: int, contacts_per_world: int) -> Any:
