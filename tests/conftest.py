@@ -58,6 +58,7 @@ FILE_SECONDS = {
     "test_physics_options.py": 115,
     "test_export.py": 91,
     "test_tasks.py": 90,
+    "test_warp_physics.py": 175,  # Warp's CPU kernels compile into an empty cache (session 25)
     "test_networks.py": 75,
     "test_distributed.py": 70,
     "test_controllers.py": 60,

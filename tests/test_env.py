@@ -467,16 +467,6 @@ def test_joint_velocity_trajectory_matches_robosuite():
     assert err < 0.01, f"max eef deviation {err * 100:.2f} cm over 1 s"
 
 
-@pytest.mark.robosuite
-def test_warp_reaching_trajectory_matches_robosuite():
-    """EnvConfig.impl "warp" (the controller's inputs from a constraint-free Warp forward, then
-    Warp's step): the OSC reaching motion of test_reaching_trajectory_matches_robosuite, within
-    1 cm of robosuite's path."""
-    travel, err = _trajectory_error("Sawyer", "osc", impl="warp")
-    assert travel > 0.05, "the reference motion should actually move the hand"
-    assert err < 0.01, f"max eef deviation {err * 100:.2f} cm over 1 s"
-
-
 def test_ls_loop_reaches_the_env_step(monkeypatch):
     """EnvConfig.ls_loop "while" and .newton_loop "fixed": the env's substeps call the solver
     with them (that mjx_solver.solve then traces its loops so is tests/test_physics_options.py's)."""

@@ -295,69 +295,6 @@ def test_wipe_parity_with_robosuite():
         check_features(out, task)
 
 
-WARP_ROBOTS = 2
-"""Reference robots the Warp contact tests compile a scene for."""
-
-
-@pytest.mark.robosuite
-def test_warp_lift_grasp_parity_with_robosuite():
-    """MJX's Warp implementation (EnvConfig.impl "warp"): each of robosuite's Lift states is one
-    world of one batch whose contacts share Warp's arrays; every world's grasp flag, reward and
-    success (warp_physics.per_world picks its own contacts) agree with robosuite's as the JAX
-    implementation's do (test_lift_parity_with_robosuite)."""
-    ref = load_ref("lift")
-    for robot in robots_for(ref)[:WARP_ROBOTS]:
-        pre = robot + "/"
-        out = evaluate_states("lift", robot, ref, impl="warp")
-        t = out["terms"]
-        grasp_ok = (t["grasp"] > 0) == ref[pre + "grasp"]
-        print(f"{robot}: warp grasp agrees on {grasp_ok.mean():.3f} of {len(grasp_ok)} states "
-              f"({int(ref[pre + 'grasp'].sum())} grasped)")
-        assert grasp_ok.mean() >= 0.97, f"{robot}: grasp agrees on {grasp_ok.mean():.3f}"
-        assert ((t["grasp"] > 0) & ref[pre + "grasp"]).sum() >= 3, f"{robot}: no grasp found"
-        np.testing.assert_array_equal(out["success"], ref[pre + "success"], err_msg=robot)
-        np.testing.assert_allclose(out["reward"][grasp_ok], ref[pre + "reward"][grasp_ok],
-                                   atol=1e-5, err_msg=robot)
-
-
-@pytest.mark.robosuite
-def test_warp_wipe_contacts_parity_with_robosuite():
-    """Wipe's contact count and arm-contact flag (per world from Warp's shared contact arrays)
-    against robosuite's on its states, as test_wipe_parity_with_robosuite checks the JAX
-    implementation's; rewards and terminations equal wherever the flags agree."""
-    ref = load_ref("wipe")
-    robots = [r for r in robots_for(ref) if r != "Sawyer"][:WARP_ROBOTS]
-    for robot in robots:
-        pre = robot + "/"
-
-        def tstate_fn(ts, pre=pre):
-            lay = ref[pre + "layouts"][ref[pre + "layout_idx"]]
-            return ts.replace(
-                markers=jnp.asarray(lay),
-                wiped=jnp.asarray(unpack(ref[pre + "wiped_before"])),
-                ee_force=jnp.asarray(ref[pre + "ee_force"]),
-                ee_force_last=jnp.asarray(ref[pre + "force_last"]),
-                ee_force_bias=jnp.asarray(ref[pre + "force_bias"]),
-                steps=jnp.full(len(ref[pre + "reward"]), 5, jnp.int32),
-            )
-
-        out = evaluate_states("wipe", robot, ref, tstate_fn, impl="warp")
-        t = out["terms"]
-        nj, nr = t["ncon"], ref[pre + "ncon"]
-        agree = (((nj > 0) == (nr > 0)) & ((nj > 1) == (nr > 1)) & ((nj > 50) == (nr > 50))
-                 & ((t["arm_contact"] > 0) == ref[pre + "arm_contact"]))
-        print(f"{robot}: warp contact flags agree on {agree.mean():.3f} of {len(agree)} states "
-              f"({int((nr > 0).sum())} with contacts, {int(ref[pre + 'arm_contact'].sum())} arm)")
-        assert agree.mean() >= 0.8, f"{robot}: contact flags agree on {agree.mean():.2f}"
-        assert (nr > 0)[agree].any() and ((nj > 0) & agree).any(), f"{robot}: no contact states"
-        wiped_after = unpack(ref[pre + "wiped_after"])
-        np.testing.assert_array_equal(out["wiped"][agree], wiped_after[agree], err_msg=robot)
-        np.testing.assert_allclose(out["reward"][agree], ref[pre + "reward"][agree], atol=1e-5,
-                                   err_msg=robot)
-        np.testing.assert_array_equal(out["terminated"][agree], ref[pre + "terminated"][agree],
-                                      err_msg=robot)
-
-
 @pytest.mark.robosuite
 def test_live_oracle_subprocess(tmp_path):
     """The oracle itself: robosuite re-evaluates a few reference states in a subprocess."""

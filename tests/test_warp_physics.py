@@ -1,9 +1,10 @@
 """The envs under MJX's Warp implementation (EnvConfig.impl "warp", manimorph_jax.warp_physics).
 
-Against robosuite itself: tests/test_tasks.py (Lift's grasp and Wipe's contacts, per world from
-Warp's shared contact arrays) and tests/test_env.py (the OSC reaching path). Here: the per-world
-reduction over the shared slots, the env's batch copies, a batched env step (worlds do not see
-each other's contacts; auto-reset), and the errors.
+Against robosuite itself, with test_tasks' and test_env's oracle helpers: Lift's grasp and Wipe's
+contacts (per world from Warp's shared contact arrays) on robosuite's states, and the OSC
+reaching path. Then the per-world reduction over the shared slots, the env's batch copies, a
+batched env step (worlds do not see each other's contacts; auto-reset), and the errors. One file,
+so that one test worker compiles Warp's CPU kernels (about 100 s into an empty kernel cache).
 """
 
 from __future__ import annotations
@@ -18,6 +19,8 @@ import pytest
 
 from manimorph_jax import config, env as env_lib, warp_physics
 from manimorph_jax.layout import A_SLOT, N_MAX
+from test_env import _trajectory_error
+from test_tasks import evaluate_states, load_ref, robots_for, unpack
 
 
 @dataclasses.dataclass
@@ -118,3 +121,77 @@ def test_batched_step_keeps_worlds_apart_and_auto_resets(lift):
     assert np.abs(np.asarray(a2.data.qpos) - np.asarray(a1.data.qpos)).max() > 1e-3
     assert np.all(np.asarray(a2.metrics["env/nan_reset"]) == 0)
     assert np.all(np.asarray(a2.metrics["env/contact_cap_full"]) == 0)
+
+
+# ------------------------------------------------------------------ against robosuite
+WARP_ROBOTS = 2
+"""Reference robots the Warp contact tests compile a scene for."""
+
+
+@pytest.mark.robosuite
+def test_warp_lift_grasp_parity_with_robosuite():
+    """MJX's Warp implementation (EnvConfig.impl "warp"): each of robosuite's Lift states is one
+    world of one batch whose contacts share Warp's arrays; every world's grasp flag, reward and
+    success (warp_physics.per_world picks its own contacts) agree with robosuite's as the JAX
+    implementation's do (test_lift_parity_with_robosuite)."""
+    ref = load_ref("lift")
+    for robot in robots_for(ref)[:WARP_ROBOTS]:
+        pre = robot + "/"
+        out = evaluate_states("lift", robot, ref, impl="warp")
+        t = out["terms"]
+        grasp_ok = (t["grasp"] > 0) == ref[pre + "grasp"]
+        print(f"{robot}: warp grasp agrees on {grasp_ok.mean():.3f} of {len(grasp_ok)} states "
+              f"({int(ref[pre + 'grasp'].sum())} grasped)")
+        assert grasp_ok.mean() >= 0.97, f"{robot}: grasp agrees on {grasp_ok.mean():.3f}"
+        assert ((t["grasp"] > 0) & ref[pre + "grasp"]).sum() >= 3, f"{robot}: no grasp found"
+        np.testing.assert_array_equal(out["success"], ref[pre + "success"], err_msg=robot)
+        np.testing.assert_allclose(out["reward"][grasp_ok], ref[pre + "reward"][grasp_ok],
+                                   atol=1e-5, err_msg=robot)
+
+
+@pytest.mark.robosuite
+def test_warp_wipe_contacts_parity_with_robosuite():
+    """Wipe's contact count and arm-contact flag (per world from Warp's shared contact arrays)
+    against robosuite's on its states, as test_wipe_parity_with_robosuite checks the JAX
+    implementation's; rewards and terminations equal wherever the flags agree."""
+    ref = load_ref("wipe")
+    robots = [r for r in robots_for(ref) if r != "Sawyer"][:WARP_ROBOTS]
+    for robot in robots:
+        pre = robot + "/"
+
+        def tstate_fn(ts, pre=pre):
+            lay = ref[pre + "layouts"][ref[pre + "layout_idx"]]
+            return ts.replace(
+                markers=jnp.asarray(lay),
+                wiped=jnp.asarray(unpack(ref[pre + "wiped_before"])),
+                ee_force=jnp.asarray(ref[pre + "ee_force"]),
+                ee_force_last=jnp.asarray(ref[pre + "force_last"]),
+                ee_force_bias=jnp.asarray(ref[pre + "force_bias"]),
+                steps=jnp.full(len(ref[pre + "reward"]), 5, jnp.int32),
+            )
+
+        out = evaluate_states("wipe", robot, ref, tstate_fn, impl="warp")
+        t = out["terms"]
+        nj, nr = t["ncon"], ref[pre + "ncon"]
+        agree = (((nj > 0) == (nr > 0)) & ((nj > 1) == (nr > 1)) & ((nj > 50) == (nr > 50))
+                 & ((t["arm_contact"] > 0) == ref[pre + "arm_contact"]))
+        print(f"{robot}: warp contact flags agree on {agree.mean():.3f} of {len(agree)} states "
+              f"({int((nr > 0).sum())} with contacts, {int(ref[pre + 'arm_contact'].sum())} arm)")
+        assert agree.mean() >= 0.8, f"{robot}: contact flags agree on {agree.mean():.2f}"
+        assert (nr > 0)[agree].any() and ((nj > 0) & agree).any(), f"{robot}: no contact states"
+        wiped_after = unpack(ref[pre + "wiped_after"])
+        np.testing.assert_array_equal(out["wiped"][agree], wiped_after[agree], err_msg=robot)
+        np.testing.assert_allclose(out["reward"][agree], ref[pre + "reward"][agree], atol=1e-5,
+                                   err_msg=robot)
+        np.testing.assert_array_equal(out["terminated"][agree], ref[pre + "terminated"][agree],
+                                      err_msg=robot)
+
+
+@pytest.mark.robosuite
+def test_warp_reaching_trajectory_matches_robosuite():
+    """EnvConfig.impl "warp" (the controller's inputs from a constraint-free Warp forward, then
+    Warp's step): the OSC reaching motion of test_reaching_trajectory_matches_robosuite, within
+    1 cm of robosuite's path."""
+    travel, err = _trajectory_error("Sawyer", "osc", impl="warp")
+    assert travel > 0.05, "the reference motion should actually move the hand"
+    assert err < 0.01, f"max eef deviation {err * 100:.2f} cm over 1 s"
