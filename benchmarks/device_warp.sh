@@ -71,12 +71,24 @@ run|exec)
     fi
     export PYTHONPATH=/tmp/site:/tmp/wsite:$PWD/src PYTHONUNBUFFERED=1
     nvidia-smi --query-gpu=name,driver_version --format=csv,noheader | tee "$RES/gpu.txt"
+    # Warp compiles its CUDA kernels at first use into ~/.cache/warp (70-95 s for a scene's first
+    # call on a cold machine, session 25): a cache packed by an earlier call and carried as
+    # .warp/kernel_cache.tar.xz is unpacked first (sm_90: H100 and H200 alike).
+    if [ -f .warp/kernel_cache.tar.xz ] && [ ! -f /tmp/warpstash/.kernels ]; then
+        mkdir -p ~/.cache && xz -dc .warp/kernel_cache.tar.xz | tar -C ~/.cache -xf - \
+            && touch /tmp/warpstash/.kernels && echo "device_warp: Warp kernel cache unpacked"
+    fi
     if [ "$1" = exec ]; then
         shift
         # RES and PYTHONPATH set: e.g. exec bash benchmarks/warp_suite.sh
         export RES
         "$@"
-        exit $?
+        rc=$?
+        # The kernel cache for the next machine (copy it to .warp/kernel_cache.tar.xz; carry it
+        # beside .warp/part_b if it fits the 64 MiB, part_b and slim.tar.xz being 47 MB).
+        [ -d ~/.cache/warp ] && tar -C ~/.cache -cf - warp | xz -6 -T8 > "${OUT:-/tmp/out}/kernel_cache.tar.xz" \
+            && ls -la "${OUT:-/tmp/out}/kernel_cache.tar.xz"
+        exit $rc
     fi
     t0=$SECONDS
     # JAX (the jax api) takes a fraction of the GPU's memory, leaving the rest to Warp's own arrays.

@@ -47,14 +47,13 @@ def small_scene():
 
 
 def toy_env(only_group: int | None = None, metric_names=None, sizes=None, batch: int = B_GROUP):
-    """Two toy groups on a 3-joint arm (OSC reaching, JNT reaching with termination),
-    `batch` worlds each, as
-    train.MjxEnv; `only_group`: that group alone with the whole env's metric names.
+    """Two toy groups on a 3-joint arm (joint-velocity reaching; joint-velocity reaching with
+    termination), `batch` worlds each, as train.MjxEnv; `only_group`: that group alone with the
+    whole env's metric names.
 
-    Known weakness (session 24): on 3 joints OSC's 6x6 task-space matrix is singular, so the OSC
-    group's worlds go NaN on every step and the NaN guard resets them (`env/nan_reset` 1). The
-    tests that use this env compare two compile paths on the same data, which holds regardless;
-    an arm of at least 6 joints would give that group real physics."""
+    Both groups are joint-velocity controlled: under OSC, a 3-joint arm's 6x6 task-space matrix
+    is singular, and its worlds went NaN on every step, reset by the NaN guard (`env/nan_reset`
+    1; session 24). tests/test_ppo.py checks that no world of this env is reset so."""
     from test_env import N_SUB, ReachTask
 
     from manimorph_jax import env as env_lib
@@ -64,7 +63,7 @@ def toy_env(only_group: int | None = None, metric_names=None, sizes=None, batch:
     scene = small_scene()
     groups = [
         menv.Group(env_lib.Env(scene, ReachTask(scene, task_id=0),
-                               env_lib.EnvConfig(control="osc", n_substeps=N_SUB, horizon=5)), batch),
+                               env_lib.EnvConfig(control="jnt", n_substeps=N_SUB, horizon=5)), batch),
         menv.Group(env_lib.Env(scene, ReachTask(scene, terminate_at=3, task_id=2),
                                env_lib.EnvConfig(control="jnt", n_substeps=N_SUB, horizon=6)), batch),
     ]

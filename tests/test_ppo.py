@@ -523,7 +523,7 @@ def test_reset_pool_keeps_the_reset_out_of_the_rollout(monkeypatch):
 def test_worker_traced_parts_match_in_process():
     """TrainFns.compile(remote=...): each group's reset and rollout traced in its own worker
     process (compile_procs), compiled here, trains exactly like the one fused in-process program
-    (toy MJX multi-env of two groups, OSC and JNT), both with the reset pool
+    (toy MJX multi-env of two joint-velocity groups, no world NaN-reset), both with the reset pool
     (PPOConfig.reset_pool). (The in-process split programs equal the fused one in
     test_split_programs_match_one_program; the workers run the same part functions.)"""
     sys.path.insert(0, str(ROOT / "tests"))
@@ -546,6 +546,8 @@ def test_worker_traced_parts_match_in_process():
         a, ma = fused.iteration(a)
         b, mb = remote.iteration(b)
     _assert_same_training(a, ma, b, mb)
+    nan = [k for k in ma if k.endswith("nan_reset")]
+    assert nan and all(float(ma[k]) == 0 for k in nan), {k: float(ma[k]) for k in nan}
     assert remote.trace_count() == 1 and fused.trace_count() == 1
     penv, pcfg = tiny_parts()
     fused = ppo.make_train_fns(penv, TinyNets(), pcfg, mesh=ppo.make_mesh(1), split=False)

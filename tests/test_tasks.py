@@ -188,6 +188,23 @@ def check_features(out: dict, task) -> None:
     np.testing.assert_allclose(np.linalg.norm(obj[:, 6:10], axis=1), 1.0, atol=1e-4)
 
 
+def wipe_tstate_fn(ref: dict, pre: str):
+    """Task states of robosuite's Wipe reference states (markers, wiped set, force buffer)."""
+    n = len(ref[pre + "reward"])
+
+    def tstate_fn(ts):
+        lay = ref[pre + "layouts"][ref[pre + "layout_idx"]]
+        return ts.replace(
+            markers=jnp.asarray(lay),
+            wiped=jnp.asarray(unpack(ref[pre + "wiped_before"])),
+            ee_force=jnp.asarray(ref[pre + "ee_force"]),
+            ee_force_last=jnp.asarray(ref[pre + "force_last"]),
+            ee_force_bias=jnp.asarray(ref[pre + "force_bias"]),
+            steps=jnp.full(n, 5, jnp.int32),
+        )
+    return tstate_fn
+
+
 # ------------------------------------------------------------------------------ parity
 @pytest.mark.robosuite
 def test_lift_parity_with_robosuite():
@@ -242,18 +259,7 @@ def test_wipe_parity_with_robosuite():
     ref = load_ref("wipe")
     for robot in robots_for(ref):
         pre = robot + "/"
-        n = len(ref[pre + "reward"])
-
-        def tstate_fn(ts, pre=pre):
-            lay = ref[pre + "layouts"][ref[pre + "layout_idx"]]
-            return ts.replace(
-                markers=jnp.asarray(lay),
-                wiped=jnp.asarray(unpack(ref[pre + "wiped_before"])),
-                ee_force=jnp.asarray(ref[pre + "ee_force"]),
-                ee_force_last=jnp.asarray(ref[pre + "force_last"]),
-                ee_force_bias=jnp.asarray(ref[pre + "force_bias"]),
-                steps=jnp.full(n, 5, jnp.int32),
-            )
+        tstate_fn = wipe_tstate_fn(ref, pre)
 
         gate_rs = (ref[pre + "ncon"] > 0) & ~ref[pre + "arm_contact"] & ~ref[pre + "qlimit"]
         out = evaluate_states("wipe", robot, ref, tstate_fn, gate_rs)

@@ -20,7 +20,7 @@ import pytest
 from manimorph_jax import config, env as env_lib, warp_physics
 from manimorph_jax.layout import A_SLOT, N_MAX
 from test_env import _trajectory_error
-from test_tasks import evaluate_states, load_ref, robots_for, unpack
+from test_tasks import evaluate_states, load_ref, robots_for, unpack, wipe_tstate_fn
 
 
 @dataclasses.dataclass
@@ -158,19 +158,7 @@ def test_warp_wipe_contacts_parity_with_robosuite():
     robots = [r for r in robots_for(ref) if r != "Sawyer"][:WARP_ROBOTS]
     for robot in robots:
         pre = robot + "/"
-
-        def tstate_fn(ts, pre=pre):
-            lay = ref[pre + "layouts"][ref[pre + "layout_idx"]]
-            return ts.replace(
-                markers=jnp.asarray(lay),
-                wiped=jnp.asarray(unpack(ref[pre + "wiped_before"])),
-                ee_force=jnp.asarray(ref[pre + "ee_force"]),
-                ee_force_last=jnp.asarray(ref[pre + "force_last"]),
-                ee_force_bias=jnp.asarray(ref[pre + "force_bias"]),
-                steps=jnp.full(len(ref[pre + "reward"]), 5, jnp.int32),
-            )
-
-        out = evaluate_states("wipe", robot, ref, tstate_fn, impl="warp")
+        out = evaluate_states("wipe", robot, ref, wipe_tstate_fn(ref, pre), impl="warp")
         t = out["terms"]
         nj, nr = t["ncon"], ref[pre + "ncon"]
         agree = (((nj > 0) == (nr > 0)) & ((nj > 1) == (nr > 1)) & ((nj > 50) == (nr > 50))

@@ -232,7 +232,7 @@ class Env:
         from manimorph_jax.scenes import contact_slots, with_contact_cap
 
         self.batch = 1
-        self._for_batch: dict[int, Env] = {}
+        self._for_batch: dict[int, Env] = {1: self}  # shared by the copies (for_batch)
         if cfg.impl == "warp":
             self.mjx_model, self.free_model = warp_physics.put_models(m, {
                 "iterations": cfg.solver_iterations, "ls_iterations": cfg.ls_iterations,
@@ -422,10 +422,13 @@ class Env:
           The next State (after an auto-reset where done | truncation).
         """
         m = self.model(state.info["model"])
+        m_free = self.free_model  # impl "warp": the controller's constraint-free model
+        if m_free is not None and state.info["model"]:
+            m_free = m_free.replace(**state.info["model"])
         arm_a, grip_a = self.split_action(jnp.asarray(action, state.data.qpos.dtype))
         d, cs = ctl.control_step(self.cfg.control, m, self.arm, state.data, state.info["ctrl"],
                                  arm_a, grip_a, self.cfg.n_substeps, self.cfg.stage_barriers,
-                                 self.cfg.ls_loop, self.cfg.newton_loop, self.free_model)
+                                 self.cfg.ls_loop, self.cfg.newton_loop, m_free)
         tstate = self.task.after_step(m, d, state.info["tstate"])
         terms = self.task.reward_terms(m, d, tstate)
         reward = jnp.asarray(self.task.reward(terms), jnp.float32)
