@@ -13,7 +13,10 @@
 #                                           machine is warm) and installs the carried .whl wheels
 #   bash benchmarks/device_warp.sh exec CMD...   like run, then CMD (e.g. bash
 #                                           benchmarks/warp_suite.sh) with PYTHONPATH and RES
-#                                           ($OUT/res) set; installs the .whl wheels when carried
+#                                           ($OUT/res) set; installs the .whl wheels when carried;
+#                                           sends Warp's kernel cache back as
+#                                           $OUT/kernel_cache.tar.xz (copy it to .warp/ and
+#                                           carry it: run/exec unpack it first)
 #   bash benchmarks/device_warp.sh run      device call 2 on the same warm machine (carry
 #                                           .warp/part_b and .warp/slim.tar.xz; .whl's wheels
 #                                           installed by an earlier device_run.sh call): unpacks

@@ -2,8 +2,9 @@
 
 MJX 3.17 runs MuJoCo Warp's kernels behind XLA FFI calls (`mjx.put_model(m, impl="warp")`):
 a vmapped `mjx.step` becomes one FFI call over every world of the batch instead of MJX's
-traced JAX stages (on an H200: 3.3-5.9M physics steps/s at 16384 worlds against 1.92M;
-BENCHMARKS.md, "Pure physics", session 23). What the envs need from it beyond `mjx.step`:
+traced JAX stages (on an H100: 3.6-7.4M physics steps/s at 16384 worlds for the ten scenes
+measured, against at most 1.07M; BENCHMARKS.md, "Pure physics", session 25). What the envs need
+from it beyond `mjx.step`:
 
 - Warp's contact arrays (`contact__geom`, `contact__dist`, ... and `contact__worldid`) are
   shared by all worlds of the batch: `naconmax` slots in all, filled in any order, `nacon` of
@@ -53,7 +54,7 @@ def require() -> None:
     if importlib.util.find_spec("warp") is None:
         raise WarpUnavailable(
             "impl 'warp' needs the warp-lang package (MJX's Warp implementation): "
-            "pip install 'manimorph_jax[warp]' (make venv-warp), or use impl 'jax'")
+            "pip install 'manimorph_jax[warp]' (make venv installs it), or use impl 'jax'")
 
 
 def is_warp(data: Any) -> bool:
@@ -64,7 +65,8 @@ def is_warp(data: Any) -> bool:
 def rows_per_world(m: mujoco.MjModel, contacts_per_world: int) -> int:
     """Constraint rows per world (Warp's njmax) for up to `contacts_per_world` contacts: each
     contact's rows (pyramidal cone 2 (condim - 1), elliptic condim; the largest condim of the
-    model's geoms) plus a friction-loss and a limit row per dof and one per equality row."""
+    model's geoms) plus a friction-loss and a limit row per dof, up to 6 rows per equality
+    constraint and 8 spare."""
     condim = int(np.max(m.geom_condim)) if m.ngeom else 3
     per_contact = condim if m.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC else 2 * (condim - 1)
     return int(contacts_per_world * max(per_contact, 1) + 2 * m.nv + 6 * m.neq + 8)
