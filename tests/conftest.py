@@ -101,3 +101,20 @@ def pytest_collection_modifyitems(config, items):
         load[i] += weight[unit]
     for item in items:
         item.add_marker(pytest.mark.xdist_group(group[unit_of(file_of(item))]))
+
+
+def _warp_test_options() -> None:
+    """Warp's CPU kernels (MJX's Warp implementation, tests/test_warp_physics.py) compile into
+    an empty kernel cache on a fresh machine: at -O0 and without the backward passes (never
+    used here), as XLA's programs compile at -O0 above."""
+    import importlib.util
+
+    if importlib.util.find_spec("warp") is None:
+        return
+    import warp
+
+    warp.config.optimization_level = 0
+    warp.config.enable_backward = False
+
+
+_warp_test_options()
