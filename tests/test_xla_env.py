@@ -88,3 +88,37 @@ def test_batched_mjx_step_does_not_deadlock_on_cpu():
         pytest.fail("256 batched mjx.step worlds did not finish in 300 s (the XLA:CPU deadlock)")
     assert res.returncode == 0, res.stderr[-2000:]
     assert "finite True" in res.stdout
+
+
+def test_compile_all_compiles_each_program_as_it_is_lowered():
+    """Given a generator, compile_all starts a program's compile before the next is lowered
+    (the training's and evaluation's tracing then overlaps their compiles); a mapping compiles
+    as before. Real programs: their results are checked."""
+    import threading
+
+    import jax
+    import jax.numpy as jnp
+
+    started = threading.Event()
+
+    class Watched:
+        def __init__(self, low):
+            self.low = low
+
+        def compile(self):
+            started.set()
+            return self.low.compile()
+
+    x = jnp.arange(3.0)
+
+    def lowered():
+        yield "double", Watched(jax.jit(lambda v: 2 * v).lower(x))
+        # Lowering the next one waits for the first compile to have begun.
+        assert started.wait(30), "the first program's compile had not started"
+        yield "square", jax.jit(lambda v: v * v).lower(x)
+
+    done, each, wall, t_lower = xla_env.compile_as_lowered(lowered())
+    assert set(done) == set(each) == {"double", "square"} and wall >= t_lower >= 0
+    assert list(done["double"](x)) == [0, 2, 4] and list(done["square"](x)) == [0, 1, 4]
+    done, _, _ = xla_env.compile_all({"neg": jax.jit(lambda v: -v).lower(x)})
+    assert list(done["neg"](x)) == [0, -1, -2]

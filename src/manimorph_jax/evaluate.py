@@ -203,7 +203,7 @@ class RolloutFn:
     def _compile(self, params, key) -> list[Any]:
         from manimorph_jax import xla_env
 
-        done, _, _ = xla_env.compile_all({i: f.lower(params, key) for i, f in enumerate(self._parts)})
+        done, _, _ = xla_env.compile_all((i, f.lower(params, key)) for i, f in enumerate(self._parts))
         return [done[i] for i in range(len(self._parts))]
 
     def _compile_remote(self, params, key, log=None) -> list[Any] | None:

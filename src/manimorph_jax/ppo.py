@@ -1040,16 +1040,20 @@ def make_train_fns(
             return jitted("update").lower(ts, outs)
 
         def lower_all():
+            """(name, Lowered) one by one, each compiling while the next is lowered
+            (xla_env.compile_all): the rollouts, the update (it needs their outputs' shapes),
+            then the resets."""
             ts = abstract_state()
-            resets = {}
+            key, pools = abstract_pools() if pooled else (None, [()] * len(parts))
+            outs = []
+            for i, (r, p) in enumerate(zip(jitted("rollouts"), pools)):
+                low = r.lower(ts, p) if pooled else r.lower(ts)
+                outs.append(low.out_info)
+                yield f"rollout{i}", low
+            yield "update", lower_update(ts, outs)
             if pooled:
-                key, pools = abstract_pools()
-                lows = [r.lower(ts, p) for r, p in zip(jitted("rollouts"), pools)]
-                resets = {f"reset{i}": r.lower(key) for i, r in enumerate(jitted("resets"))}
-            else:
-                lows = [r.lower(ts) for r in jitted("rollouts")]
-            return {**{f"rollout{i}": low for i, low in enumerate(lows)}, **resets,
-                    "update": lower_update(ts, [low.out_info for low in lows])}
+                for i, r in enumerate(jitted("resets")):
+                    yield f"reset{i}", r.lower(key)
 
         def keep(done):
             compiled["rollouts"] = [done[f"rollout{i}"] for i in range(len(parts))]
@@ -1065,7 +1069,7 @@ def make_train_fns(
             new, metrics = jax.block_until_ready(run_iteration(ts))
             return new, metrics, {"iteration_s": time.perf_counter() - t0}
 
-        lower_all = lambda: {"iteration": jitted("iteration").lower(abstract_state())}
+        lower_all = lambda: iter([("iteration", jitted("iteration").lower(abstract_state()))])
         keep = compiled.update
 
     def compile_remote(remote: "RemoteBuild", threads, log) -> None:
@@ -1122,13 +1126,13 @@ def make_train_fns(
                     f"{time.perf_counter() - t:.1f} s ({len(parts)} parts traced in "
                     f"{remote.workers or len(parts)} worker processes)")
             return time.perf_counter() - t
-        lows = lower_all()
-        t_low = time.perf_counter() - t
-        done, _, _ = xla_env.compile_all(lows, threads)
+        done, each, _, t_low = xla_env.compile_as_lowered(lower_all(), threads)
         keep(done)
         if log:
-            log(f"compiled {len(lows)} training program(s) in {time.perf_counter() - t:.1f} s "
-                f"(tracing {t_low:.1f} s)")
+            slow = sorted(each, key=each.get, reverse=True)[:3]
+            log(f"compiled {len(done)} training program(s) in {time.perf_counter() - t:.1f} s "
+                f"(tracing {t_low:.1f} s, the compiles beside it; slowest compiles: "
+                + ", ".join(f"{k} {each[k]:.1f} s" for k in slow) + ")")
         return time.perf_counter() - t
 
     return TrainFns(

@@ -1,6 +1,6 @@
 """XLA flags that entry points (CLIs, benchmarks, tests) set before JAX starts its backends,
 `network_compiler_options` (per-program options for the programs without physics) and
-`compile_all`, which compiles several lowered programs at once.
+`compile_all`, which compiles several lowered programs at once (each as soon as it is lowered).
 
 Library modules never call `configure` at import time (STYLE.md); `main()` functions do, first.
 """
@@ -11,7 +11,7 @@ import concurrent.futures
 import importlib.metadata
 import os
 import time
-from typing import Any, Mapping
+from typing import Any, Iterable, Mapping
 
 CPU_FUSION_FLAG = "--xla_cpu_use_fusion_emitters=false"
 """jaxlib 0.10's XLA:CPU fusion emitters make MJX kinematics of deep chains exponentially slow
@@ -68,18 +68,37 @@ def network_compiler_options() -> dict[str, Any]:
     return {CPU_FUSION_FLAG.split("=")[0].lstrip("-"): True}
 
 
-def compile_all(lowered: Mapping[Any, Any], threads: int | None = None
+def compile_all(lowered: Mapping[Any, Any] | Iterable[tuple[Any, Any]], threads: int | None = None
                 ) -> tuple[dict[Any, Any], dict[Any, float], float]:
     """Compiles lowered programs (jax.stages.Lowered) `threads` at a time (default: all at
     once) in threads: XLA releases the GIL while it compiles, so they compile concurrently.
 
-    Returns ({key: compiled}, {key: seconds of its compile, in its own thread}, wall seconds).
-    """
-    def one(item):
-        t = time.perf_counter()
-        return item[0], item[1].compile(), time.perf_counter() - t
+    `lowered` is a mapping, or an iterable of (key, Lowered) pairs such as a generator that
+    lowers them one by one: each compiles as soon as it is lowered, beside the lowering of the
+    next (tracing and lowering hold the GIL, compiling does not), so a program's compile is
+    not kept waiting for the others' tracing.
 
+    Returns ({key: compiled}, {key: seconds of its compile, in its own thread}, wall seconds,
+    lowering included).
+    """
+    done, each, wall, _ = compile_as_lowered(lowered, threads)
+    return done, each, wall
+
+
+def compile_as_lowered(lowered: Mapping[Any, Any] | Iterable[tuple[Any, Any]],
+                       threads: int | None = None
+                       ) -> tuple[dict[Any, Any], dict[Any, float], float, float]:
+    """`compile_all`, also returning the seconds this thread spent drawing `lowered` (the
+    lowering, where it is a generator that lowers)."""
+    def one(key, low):
+        t = time.perf_counter()
+        return key, low.compile(), time.perf_counter() - t
+
+    items = lowered.items() if isinstance(lowered, Mapping) else lowered
+    size = threads or (len(lowered) if isinstance(lowered, Mapping) else 64)
     t = time.perf_counter()
-    with concurrent.futures.ThreadPoolExecutor(max(1, threads or len(lowered))) as pool:
-        done = list(pool.map(one, lowered.items()))
-    return {k: c for k, c, _ in done}, {k: s for k, _, s in done}, time.perf_counter() - t
+    with concurrent.futures.ThreadPoolExecutor(max(1, size)) as pool:
+        futures = [pool.submit(one, key, low) for key, low in items]
+        t_lower = time.perf_counter() - t
+        done = [f.result() for f in futures]
+    return {k: c for k, c, _ in done}, {k: s for k, _, s in done}, time.perf_counter() - t, t_lower
