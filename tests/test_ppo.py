@@ -520,6 +520,39 @@ def test_reset_pool_keeps_the_reset_out_of_the_rollout(monkeypatch):
         assert (calls[0] == 0) is pool, (pool, calls[0])
 
 
+def test_compile_traces_each_groups_reset_once(monkeypatch):
+    """TrainFns.compile with the reset pool: the TrainState's shapes, the pools' shapes and the
+    reset programs come from one trace of each group's reset (three before session 26); the
+    programs arrive at the compiler one by one, rollouts first. (Lowered only: the compile is
+    replaced by a stand-in.)"""
+    sys.path.insert(0, str(ROOT / "tests"))
+    import remote_parts
+
+    from manimorph_jax import env as env_lib
+
+    calls = [0]
+    real = env_lib.batch_reset
+
+    def counted(*args, **kwargs):
+        calls[0] += 1
+        return real(*args, **kwargs)
+
+    order: list[str] = []
+
+    def lowered_only(items, threads=None):
+        for name, low in items:
+            order.append(name)
+            assert hasattr(low, "compile")
+        return {name: None for name in order}, {name: 0.0 for name in order}, 0.0, 0.0
+
+    monkeypatch.setattr(env_lib, "batch_reset", counted)
+    monkeypatch.setattr(ppo.xla_env, "compile_as_lowered", lowered_only)
+    env, cfg = remote_parts.toy_env(), remote_parts.ppo_config()
+    ppo.make_train_fns(env, TinyNets(), cfg, mesh=ppo.make_mesh(1)).compile()
+    assert order == ["rollout0", "rollout1", "update", "reset0", "reset1"], order
+    assert calls[0] == len(env.parts()) == 2, calls[0]
+
+
 def test_worker_traced_parts_match_in_process():
     """TrainFns.compile(remote=...): each group's reset and rollout traced in its own worker
     process (compile_procs), compiled here, trains exactly like the one fused in-process program

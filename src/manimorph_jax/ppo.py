@@ -955,7 +955,12 @@ def make_train_fns(
 
     def abstract_and_shardings():
         if "abstract" not in lazy:
-            lazy["abstract"] = jax.eval_shape(abstract_init, jax.random.PRNGKey(0))
+            if parts and pooled and not remote_resets:  # from the parts' reset shapes (abstract_pools)
+                lazy["abstract"] = jax.eval_shape(
+                    lambda pools, key: assemble(env.from_groups(pools), *jax.random.split(key, 3)[1:]),
+                    abstract_pools()[1], jax.random.PRNGKey(0))
+            else:
+                lazy["abstract"] = jax.eval_shape(abstract_init, jax.random.PRNGKey(0))
             lazy["shardings"] = state_shardings(lazy["abstract"])
         return lazy["abstract"], lazy["shardings"]
 
@@ -966,18 +971,26 @@ def make_train_fns(
         return jax.tree.map(lambda x, s: jax.ShapeDtypeStruct(x.shape, x.dtype, sharding=s),
                             abstract, shardings)
 
+    # One function object per part: jax caches a jitted function's trace by the function and
+    # its inputs' types and placements, so the shape-only traces (abstract_pools', from which
+    # the TrainState's shapes come too) and the reset programs' lowering trace each group's
+    # reset once between them, not three times (12 groups' resets: about 1 s each on the
+    # 2-core CPU).
+    part_resets = [lambda k, i=i: env.reset_group(i, k) for i in range(len(parts))]
+
     def part_reset(i: int):
         """Part i's raw reset state from its key: its share of `env.reset` (reset pool)."""
-        return lambda k: env.reset_group(i, k)
+        return part_resets[i]
 
     def abstract_pools():
         """Each part's raw reset pool, abstract, placed as the env state's worlds are (shape-only
         traces of the parts' resets, made once)."""
         if "pools" not in lazy:
-            key = abstract_state().key
+            raw = jax.eval_shape(jax.random.PRNGKey, 0)  # TrainState.key, as placed there
+            key = jax.ShapeDtypeStruct(raw.shape, raw.dtype, sharding=replicated)
             out = []
             for i in range(len(parts)):
-                shape = jax.eval_shape(part_reset(i), key)
+                shape = jax.eval_shape(jax.jit(part_reset(i)), key)
                 out.append(jax.tree.map(
                     lambda x, s: jax.ShapeDtypeStruct(x.shape, x.dtype, sharding=s),
                     shape, _batch_shardings(shape, mesh)))
