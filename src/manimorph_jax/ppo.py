@@ -955,7 +955,7 @@ def make_train_fns(
 
     def abstract_and_shardings():
         if "abstract" not in lazy:
-            if parts and pooled and not remote_resets:  # from the parts' reset shapes (abstract_pools)
+            if parts and pooled and not remote_resets:  # from abstract_pools
                 lazy["abstract"] = jax.eval_shape(
                     lambda pools, key: assemble(env.from_groups(pools), *jax.random.split(key, 3)[1:]),
                     abstract_pools()[1], jax.random.PRNGKey(0))
