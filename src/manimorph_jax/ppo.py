@@ -859,7 +859,7 @@ def make_train_fns(
     def part_rollout(i: int, sub: Env, offset: int, size: int):
         """Part i's rollout alone: its worlds' rows of what `iteration`'s rollout computes (the
         action noise is drawn for all B worlds and sliced, so the samples are the same; with
-        the reset pool, `fresh` is the part's raw pool, `part_reset(i)` of its pool key)."""
+        the reset pool, `fresh` is the part's raw pool, `part_resets[i]` of its pool key)."""
 
         def run(ts: TrainState, fresh=None):
             traces[f"rollout{i}"] = traces.get(f"rollout{i}", 0) + 1
@@ -931,10 +931,12 @@ def make_train_fns(
         env_state = reset_env(k_env)
         return (compiled.get("assemble") or jitted("assemble"))(env_state, k_net, k_train)
 
-    def abstract_init(key: jax.Array) -> TrainState:
-        """init's result for shapes only (eval_shape), without its jitted programs."""
+    def abstract_init(key: jax.Array, pools=None) -> TrainState:
+        """init's result for shapes only (eval_shape), without its jitted programs; its env
+        state from the parts' raw reset states `pools` where given (abstract_pools)."""
         k_env, k_net, k_train = jax.random.split(key, 3)
-        return assemble(reset_env(k_env), k_net, k_train)
+        env_state = reset_env(k_env) if pools is None else env.from_groups(pools)
+        return assemble(env_state, k_net, k_train)
 
     def state_shardings(ts: TrainState):
         shard = lambda tree: jax.tree.map(lambda _: replicated, tree)
@@ -955,12 +957,8 @@ def make_train_fns(
 
     def abstract_and_shardings():
         if "abstract" not in lazy:
-            if parts and pooled and not remote_resets:  # from abstract_pools
-                lazy["abstract"] = jax.eval_shape(
-                    lambda pools, key: assemble(env.from_groups(pools), *jax.random.split(key, 3)[1:]),
-                    abstract_pools()[1], jax.random.PRNGKey(0))
-            else:
-                lazy["abstract"] = jax.eval_shape(abstract_init, jax.random.PRNGKey(0))
+            pools = (abstract_pools()[1],) if parts and pooled and not remote_resets else ()
+            lazy["abstract"] = jax.eval_shape(abstract_init, jax.random.PRNGKey(0), *pools)
             lazy["shardings"] = state_shardings(lazy["abstract"])
         return lazy["abstract"], lazy["shardings"]
 
@@ -976,11 +974,8 @@ def make_train_fns(
     # the TrainState's shapes come too) and the reset programs' lowering trace each group's
     # reset once between them, not three times (12 groups' resets: about 1 s each on the
     # 2-core CPU).
+    # part_resets[i]: part i's raw reset state from its key, its share of `env.reset`.
     part_resets = [lambda k, i=i: env.reset_group(i, k) for i in range(len(parts))]
-
-    def part_reset(i: int):
-        """Part i's raw reset state from its key: its share of `env.reset` (reset pool)."""
-        return part_resets[i]
 
     def abstract_pools():
         """Each part's raw reset pool, abstract, placed as the env state's worlds are (shape-only
@@ -990,7 +985,7 @@ def make_train_fns(
             key = jax.ShapeDtypeStruct(raw.shape, raw.dtype, sharding=replicated)
             out = []
             for i in range(len(parts)):
-                shape = jax.eval_shape(jax.jit(part_reset(i)), key)
+                shape = jax.eval_shape(jax.jit(part_resets[i]), key)
                 out.append(jax.tree.map(
                     lambda x, s: jax.ShapeDtypeStruct(x.shape, x.dtype, sharding=s),
                     shape, _batch_shardings(shape, mesh)))
@@ -1011,7 +1006,7 @@ def make_train_fns(
                               for i, p in enumerate(parts)]
             elif name == "resets":
                 pools = abstract_pools()[1]
-                lazy[name] = [jax.jit(part_reset(i), out_shardings=jax.tree.map(
+                lazy[name] = [jax.jit(part_resets[i], out_shardings=jax.tree.map(
                     lambda x: x.sharding, pools[i])) for i in range(len(parts))]
             elif name == "update":  # no physics in it (xla_env.network_compiler_options)
                 lazy[name] = jax.jit(update, out_shardings=(shardings, replicated),
@@ -1057,10 +1052,10 @@ def make_train_fns(
             (xla_env.compile_all): the rollouts, the update (it needs their outputs' shapes),
             then the resets."""
             ts = abstract_state()
-            key, pools = abstract_pools() if pooled else (None, [()] * len(parts))
+            key, pools = abstract_pools() if pooled else (None, None)
             outs = []
-            for i, (r, p) in enumerate(zip(jitted("rollouts"), pools)):
-                low = r.lower(ts, p) if pooled else r.lower(ts)
+            for i, r in enumerate(jitted("rollouts")):
+                low = r.lower(ts, pools[i]) if pooled else r.lower(ts)
                 outs.append(low.out_info)
                 yield f"rollout{i}", low
             yield "update", lower_update(ts, outs)
