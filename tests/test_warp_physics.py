@@ -64,6 +64,44 @@ def test_per_world_refuses_batched_slot_values():
             jnp.zeros((3, 1)), jnp.ones((3, 2), jnp.int32))
 
 
+class _FakeCore:
+    """warp's runtime.core as Stream's constructor and destructor call it: the registry that
+    the native library keeps, one entry per stream address."""
+
+    def __init__(self):
+        self.registered: set[int] = set()
+
+    def wp_cuda_stream_register(self, context, stream):
+        self.registered.add(stream)
+
+    def wp_cuda_stream_unregister(self, context, stream):
+        self.registered.discard(stream)
+
+
+def test_stream_stays_registered_while_any_wrapper_lives():
+    """Two wrappers of XLA's stream (two call sites' captures): freeing the first must leave the
+    stream registered for the second's capture (warp-lang alone unregisters it: "Warp error:
+    unknown stream"), freeing the last unregisters it, and counting is installed once."""
+    core = _FakeCore()
+    registry = warp_physics.count_stream_registrations(core)
+    assert warp_physics.count_stream_registrations(core) is registry
+    xla, other = 0x7F00, 0x7F40
+    core.wp_cuda_stream_register(None, xla)  # call site A's wrapper
+    core.wp_cuda_stream_register(None, xla)  # call site B's wrapper
+    core.wp_cuda_stream_register(None, other)
+    core.wp_cuda_stream_unregister(None, xla)  # A's wrapper freed (graph dropped, gc)
+    assert core.registered == {xla, other}
+    core.wp_cuda_stream_unregister(None, xla)
+    assert core.registered == {other} and registry.counts == {other: 1}
+    core.wp_cuda_stream_register(None, xla)  # a later call site registers it afresh
+    assert xla in core.registered
+    plain = _FakeCore()  # without the counts: the failure this guards against
+    plain.wp_cuda_stream_register(None, xla)
+    plain.wp_cuda_stream_register(None, xla)
+    plain.wp_cuda_stream_unregister(None, xla)
+    assert xla not in plain.registered
+
+
 def test_bad_impl_and_options_are_refused(monkeypatch):
     with pytest.raises(ValueError, match="unknown impl 'cuda'; valid: jax, warp"):
         env_lib.EnvConfig(impl="cuda")

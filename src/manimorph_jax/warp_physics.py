@@ -75,14 +75,64 @@ def rows_per_world(m: mujoco.MjModel, contacts_per_world: int) -> int:
 GRAPH_MODE = "WARP_STAGED"
 """How MJX's Warp calls use CUDA graphs on a GPU (warp.JaxCallableGraphMode): each call site
 captures one graph, with staging buffers that its inputs and outputs are copied through (on a
-CPU, MJX's default).
+CPU, MJX's default). MJX's default, WARP, captures a graph per set of buffer addresses and keeps
+the last 32 per call site; the envs' buffers change from call to call, so it would capture
+every call."""
 
-MJX's default, WARP, captures a graph per set of buffer addresses, keeps the last 32 per call
-site and drops older ones. Each graph holds a wrapper of XLA's stream, and warp-lang 1.20.1
-registers the stream once per address but unregisters it when any wrapper is freed: when the
-env's programs, whose buffers change from call to call, had filled the cache, the next capture
-failed with "Warp error: unknown stream" (session 25 on an H200: the multi-env rollout and the
-training iteration; bench_warp's fixed buffers never filled it)."""
+
+class _StreamRegistry:
+    """Reference counts for warp-lang's registration of external CUDA streams (XLA's).
+
+    Every Warp FFI call that launches or captures work wraps XLA's stream in a `warp.Stream`,
+    whose constructor registers the stream's address with Warp's runtime and whose destructor
+    unregisters it. warp-lang 1.20.1 keeps one entry per address, not a count: when a wrapper
+    held by one call site's graph (or a cyclic garbage collection of one) is freed, the stream is
+    unregistered under the wrappers still in use, and the next capture on it fails with "Warp
+    error: unknown stream" (session 25 on an H200 under MJX's default graph mode and session 27
+    on an H100 under the staged one: the multi-env rollout's first call). Installed by
+    `put_models`, this registers an address at its first wrapper and unregisters it after its
+    last."""
+
+    def __init__(self, register, unregister):
+        import threading
+
+        self._register, self._unregister = register, unregister
+        self._lock = threading.Lock()
+        self.counts: dict[int, int] = {}
+
+    @staticmethod
+    def _key(stream: Any) -> int:
+        return int(getattr(stream, "value", stream) or 0)
+
+    def register(self, context: Any, stream: Any) -> None:
+        with self._lock:
+            key = self._key(stream)
+            n = self.counts.get(key, 0)
+            if n == 0:
+                self._register(context, stream)
+            self.counts[key] = n + 1
+
+    def unregister(self, context: Any, stream: Any) -> None:
+        with self._lock:
+            key = self._key(stream)
+            n = self.counts.get(key, 0)
+            if n > 1:
+                self.counts[key] = n - 1
+                return
+            self.counts.pop(key, None)
+            self._unregister(context, stream)
+
+
+def count_stream_registrations(core: Any) -> _StreamRegistry:
+    """Replaces `core`'s (warp's runtime.core) wp_cuda_stream_register / _unregister by counted
+    ones (_StreamRegistry), once; returns the registry."""
+    registry = getattr(core, "_manimorph_stream_registry", None)
+    if registry is None:
+        registry = _StreamRegistry(core.wp_cuda_stream_register, core.wp_cuda_stream_unregister)
+        core.wp_cuda_stream_register = registry.register
+        core.wp_cuda_stream_unregister = registry.unregister
+        core._manimorph_stream_registry = registry
+    return registry
 
 
 def put_models(m: mujoco.MjModel, opt: dict[str, Any],
@@ -102,6 +152,8 @@ def put_models(m: mujoco.MjModel, opt: dict[str, Any],
     import warp
 
     warp.config.quiet = True  # no line per kernel module loaded or compiled
+    warp.init()
+    count_stream_registrations(warp._src.context.runtime.core)
     full = copy.deepcopy(m)
     for k, v in opt.items():
         if v is not None:
