@@ -15,6 +15,8 @@
 #            EVAL_LENGTH (100) steps per scene, random weights (issue 6)            T_EVAL (150)
 #   physics  bench_warp.py on PHYS_SCENES (the Sawyer scenes), 16384/4096/1024 worlds (issue 2)
 #                                                                                  T_PHYS (70)
+# GRAPH (e.g. WARP): the CUDA graph mode of every stage's Warp calls (env.warp_graph_mode;
+# default warp_physics.GRAPH_MODE).
 # Results in $RES (device_warp.sh sets it to $OUT/res): <stage>.log and each script's json/md.
 # On a CPU (with warp-lang installed) small sizes check the path, e.g.
 #   RES=/tmp/ws ENV_BATCH=24 ENV_STEPS=2 TRAIN_ENVS=24 TRAIN_ITERS=1 EVAL_EPISODES=2 EVAL_LENGTH=3 \
@@ -23,6 +25,8 @@ set -u
 RES=${RES:-/tmp/out/res}
 PY=${PY:-python3}
 mkdir -p "$RES"
+GENV=() GTRAIN=()
+[ -n "${GRAPH:-}" ] && GENV=(--warp-graph-mode "$GRAPH") GTRAIN=(--env.warp-graph-mode "$GRAPH")
 stage() {
     local name=$1 limit=$2
     shift 2
@@ -35,16 +39,16 @@ stage() {
 for s in ${WARP_STAGES:-env train eval physics}; do
     case $s in
     env) stage env "${T_ENV:-170}" $PY benchmarks/bench_env.py --impl warp --workers 0 \
-            --batch "${ENV_BATCH:-8196}" --steps "${ENV_STEPS:-20}" --control osc --out "$RES/bench_env_warp" ;;
+            --batch "${ENV_BATCH:-8196}" --steps "${ENV_STEPS:-20}" --control osc "${GENV[@]}" --out "$RES/bench_env_warp" ;;
     envnone) stage envnone "${T_ENV:-170}" $PY benchmarks/bench_env.py --impl warp --workers 0 \
             --batch "${ENV_BATCH:-8196}" --steps "${ENV_STEPS:-20}" --control osc --warp-graph-mode NONE \
             --out "$RES/bench_env_warp_nograph" ;;
     train) stage train "${T_TRAIN:-200}" $PY benchmarks/bench_train.py --exp multi_osc \
             --num-envs "${TRAIN_ENVS:-8196}" --iterations "${TRAIN_ITERS:-3}" --out "$RES/bench_train_warp" \
-            --env.impl warp ;;
+            --env.impl warp "${GTRAIN[@]}" ;;
     eval) stage eval "${T_EVAL:-150}" $PY benchmarks/bench_eval.py --exp multi_osc \
             --episodes "${EVAL_EPISODES:-1000}" --episode-length "${EVAL_LENGTH:-100}" \
-            --out "$RES/bench_eval_warp" --env.impl warp ;;
+            --out "$RES/bench_eval_warp" --env.impl warp "${GTRAIN[@]}" ;;
     physics) XLA_PYTHON_CLIENT_MEM_FRACTION=${XLA_PYTHON_CLIENT_MEM_FRACTION:-0.5} \
             stage physics "${T_PHYS:-70}" $PY benchmarks/bench_warp.py \
             --scenes ${PHYS_SCENES:-Sawyer_Lift Sawyer_Door Sawyer_Wipe} --batches 16384 4096 1024 --out "$RES/warp_phys" ;;

@@ -85,6 +85,8 @@ class EnvConfig:
         none: every contact slot); under impl warp, the batch's shared contact slots per world.
       impl: MJX's implementation of the physics: "jax" (default) or "warp" (MuJoCo Warp's
         kernels; needs warp-lang: manimorph_jax.warp_physics, manimorph_jax.env.EnvConfig.impl).
+      warp_graph_mode: impl warp on a GPU: the CUDA graph mode of MJX's Warp calls
+        (manimorph_jax.env.EnvConfig.warp_graph_mode; None: warp_physics.GRAPH_MODE).
     """
 
     kind: str = "mjx"
@@ -99,6 +101,7 @@ class EnvConfig:
     stage_barriers: bool = False
     max_contact_points: int | None = 32  # = manimorph_jax.env.CONTACT_CAP
     impl: str = "jax"  # one of manimorph_jax.warp_physics.IMPLS
+    warp_graph_mode: str | None = None  # one of manimorph_jax.warp_physics.GRAPH_MODES
 
     def __post_init__(self):
         if self.kind not in ENV_KINDS:
@@ -126,6 +129,10 @@ class EnvConfig:
             raise ConfigError("env.newton_loop fixed and env.stage_barriers: choose one")
         if self.impl not in ("jax", "warp"):
             raise ConfigError(f"unknown env.impl {self.impl!r}; valid choices: jax, warp")
+        graph_modes = ("NONE", "JAX", "WARP", "WARP_STAGED", "WARP_STAGED_EX")  # = warp_physics.GRAPH_MODES
+        if self.warp_graph_mode is not None and self.warp_graph_mode not in graph_modes:
+            raise ConfigError(f"unknown env.warp_graph_mode {self.warp_graph_mode!r}; valid "
+                              f"choices: {', '.join(graph_modes)}")
         if self.impl == "warp" and (self.ls_loop != "scan" or self.newton_loop != "while"
                                     or self.stage_barriers):
             raise ConfigError("env.impl warp runs Warp's own solver: env.ls_loop, "

@@ -124,6 +124,8 @@ class EnvConfig:
         default) or "warp" (MuJoCo Warp's kernels behind FFI calls; needs warp-lang; see
         manimorph_jax.warp_physics). Under "warp" the solver is Warp's own: ls_loop,
         newton_loop and stage_barriers keep their defaults.
+      warp_graph_mode: under impl "warp" on a GPU, how MJX's Warp calls use CUDA graphs (one
+        of warp_physics.GRAPH_MODES; None: warp_physics.GRAPH_MODE). Ignored on a CPU.
     """
 
     control: str = "osc"
@@ -139,6 +141,7 @@ class EnvConfig:
     stage_barriers: bool = False
     max_contact_points: int | None = CONTACT_CAP
     impl: str = "jax"
+    warp_graph_mode: str | None = None
 
     def __post_init__(self):
         if self.control not in ctl.CONTROLS:
@@ -164,6 +167,9 @@ class EnvConfig:
             raise ValueError("newton_loop 'fixed' and stage_barriers: choose one")
         if self.impl not in warp_physics.IMPLS:
             raise ValueError(f"unknown impl {self.impl!r}; valid: {', '.join(warp_physics.IMPLS)}")
+        if self.warp_graph_mode is not None and self.warp_graph_mode not in warp_physics.GRAPH_MODES:
+            raise ValueError(f"unknown warp_graph_mode {self.warp_graph_mode!r}; valid: "
+                             f"{', '.join(warp_physics.GRAPH_MODES)}")
         if self.impl == "warp" and (self.ls_loop != "scan" or self.newton_loop != "while"
                                     or self.stage_barriers):
             raise ValueError("impl 'warp' runs Warp's own solver: ls_loop, newton_loop and "
@@ -236,7 +242,7 @@ class Env:
         if cfg.impl == "warp":
             self.mjx_model, self.free_model = warp_physics.put_models(m, {
                 "iterations": cfg.solver_iterations, "ls_iterations": cfg.ls_iterations,
-                "tolerance": cfg.solver_tolerance})
+                "tolerance": cfg.solver_tolerance}, graph_mode=cfg.warp_graph_mode)
             self.capped = False
             self.warp_contacts = int(cfg.max_contact_points or
                                      max(sum(contact_slots(m).values()), 1))

@@ -65,7 +65,8 @@ def make_env(cfg: ExperimentConfig, envs_per_group: int, *, only_group: int | No
         ls_iterations=cfg.env.ls_iterations, solver_tolerance=cfg.env.solver_tolerance,
         ls_loop=cfg.env.ls_loop, newton_loop=cfg.env.newton_loop,
         stage_barriers=cfg.env.stage_barriers,
-        max_contact_points=cfg.env.max_contact_points, impl=cfg.env.impl),
+        max_contact_points=cfg.env.max_contact_points, impl=cfg.env.impl,
+        warp_graph_mode=cfg.env.warp_graph_mode),
         metric_names=metric_names)
     return MjxEnv(multi, reach_reward=cfg.env.reward == "reach",
                   _sizes=tuple(sizes) if sizes else None)

@@ -72,6 +72,9 @@ def rows_per_world(m: mujoco.MjModel, contacts_per_world: int) -> int:
     return int(contacts_per_world * max(per_contact, 1) + 2 * m.nv + 6 * m.neq + 8)
 
 
+GRAPH_MODES = ("NONE", "JAX", "WARP", "WARP_STAGED", "WARP_STAGED_EX")
+"""warp.JaxCallableGraphMode names (EnvConfig.warp_graph_mode)."""
+
 GRAPH_MODE = "WARP_STAGED"
 """How MJX's Warp calls use CUDA graphs on a GPU (warp.JaxCallableGraphMode): each call site
 captures one graph, with staging buffers that its inputs and outputs are copied through (on a
@@ -143,10 +146,12 @@ def put_models(m: mujoco.MjModel, opt: dict[str, Any],
       m: the scene's MjModel (not modified).
       opt: solver options to set first (iterations, ls_iterations, tolerance; None values are
         left at the scene's).
-      graph_mode: a warp.JaxCallableGraphMode name (None: GRAPH_MODE on a GPU, MJX's default
-        on a CPU, where a graph mode given explicitly is refused by the CPU FFI calls).
+      graph_mode: a warp.JaxCallableGraphMode name (GRAPH_MODES; None: GRAPH_MODE). Used on a
+        GPU only: on a CPU, MJX's default (the CPU FFI calls refuse any other).
     """
-    if graph_mode is None and jax.default_backend() == "gpu":
+    if jax.default_backend() != "gpu":
+        graph_mode = None  # the CPU FFI calls refuse one
+    elif graph_mode is None:
         graph_mode = GRAPH_MODE
     require()
     import warp
