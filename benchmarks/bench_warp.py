@@ -2,7 +2,7 @@
 
     python benchmarks/bench_warp.py [--scenes Sawyer_Lift IIWA_Door Jaco_Wipe]
         [--batches 1024 4096 16384] [--steps 25] [--apis native jax] [--device cuda:0] [--out DIR]
-        [--groups-batch 683 [--groups-steps 20]]
+        [--groups-batch 683 [--groups-steps 20]] [--graph-mode WARP_STAGED]
 
 The question it answers (issue 2): MJX's JAX backend tops out near 1M physics steps/s at 16384
 worlds on one H100 for these scenes (BENCHMARKS.md, "Pure physics"), half the 2M target. Does
@@ -36,6 +36,18 @@ import numpy as np
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 CHECK_STEPS = 10  # steps compared with C MuJoCo (world 0) before timing
 SOLVER = {"iterations": 8, "ls_iterations": 8, "tolerance": 1e-6}  # env.SOLVER_CAPS, SOLVER_TOLERANCE
+GRAPH_MODE = None  # jax api: --graph-mode (a warp.JaxCallableGraphMode name; None: MJX's default)
+
+
+def _put_model_jax(m):
+    """mjx.put_model(m, impl="warp") under GRAPH_MODE."""
+    from mujoco import mjx
+
+    if GRAPH_MODE is None:
+        return mjx.put_model(m, impl="warp")
+    import warp
+
+    return mjx.put_model(m, impl="warp", graph_mode=getattr(warp.JaxCallableGraphMode, GRAPH_MODE))
 
 
 def load(scene: str):
@@ -191,7 +203,7 @@ def bench_scene_jax(scene: str, batches: list[int], steps: int, repeats: int, se
     m, arm_act, arm_dof, arm_qpos, grip_act = load(scene)
     d0, grip, lo_np, hi_np = _hold_setup(m, arm_act, grip_act)
     lo, hi = jnp.asarray(lo_np), jnp.asarray(hi_np)
-    mx = mjx.put_model(m, impl="warp")
+    mx = _put_model_jax(m)
     res = {"scene": scene, "api": "jax", "contacts_per_world": contacts_per_world, "njmax": njmax,
            "rows": []}
 
@@ -247,7 +259,7 @@ def bench_groups_jax(scenes: list[str], batch: int, control_steps: int, substeps
     for i, scene in enumerate(scenes):
         m, arm_act, _, arm_qpos, grip_act = load(scene)
         d0 = _hold_setup(m, arm_act, grip_act)[0]  # the keyframe (its ctrl is drawn below)
-        mx = mjx.put_model(m, impl="warp")
+        mx = _put_model_jax(m)
         dw = mjx.make_data(m, impl="warp", naconmax=batch * contacts_per_world, njmax=njmax)
         lo, hi = (jnp.asarray(x, jnp.float32) for x in m.actuator_ctrlrange.T)
         qpos, _ = _initial_worlds(d0, arm_qpos, batch, seed + i)
@@ -308,8 +320,14 @@ def main(argv=None) -> int:
     p.add_argument("--contacts-per-world", type=int, default=32,
                    help="jax api: naconmax = worlds x this (the envs' contact cap is 32)")
     p.add_argument("--njmax", type=int, default=256, help="jax api: constraint rows per world")
+    p.add_argument("--graph-mode", default=None,
+                   choices=["NONE", "JAX", "WARP", "WARP_STAGED", "WARP_STAGED_EX"],
+                   help="jax api: the CUDA graph mode of MJX's Warp calls (default: MJX's, WARP on "
+                        "a GPU; the envs use warp_physics.GRAPH_MODE, WARP_STAGED)")
     p.add_argument("--out", default="benchmarks/results/warp")
     args = p.parse_args(argv)
+    global GRAPH_MODE
+    GRAPH_MODE = args.graph_mode
     for s in args.scenes:
         load(s)  # a bad name fails here, before Warp starts
     import mujoco
@@ -321,12 +339,15 @@ def main(argv=None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     meta = {"command": " ".join([pathlib.Path(sys.argv[0]).name] + (argv if argv is not None else sys.argv[1:])),
             "device": device, "device_name": str(wp.get_device(device).name), "warp": wp.__version__,
-            "mujoco": mujoco.__version__, "python": platform.python_version(), "solver": SOLVER}
+            "mujoco": mujoco.__version__, "python": platform.python_version(), "solver": SOLVER,
+            "graph_mode": args.graph_mode}
     try:
         import mujoco_warp
         meta["mujoco_warp"] = getattr(mujoco_warp, "__version__", "?")
     except ImportError as e:
-        raise SystemExit(f"bench_warp: {e}")
+        if "native" in args.apis:  # the jax api runs MJX's vendored copy
+            raise SystemExit(f"bench_warp: {e} (the native api needs it; --apis jax does not)")
+        meta["mujoco_warp"] = None
     results = {"meta": meta, "scenes": []}
     for s in args.scenes if args.batches else []:  # both apis per scene: a run cut short keeps the pair
         for api in args.apis:

@@ -13,6 +13,9 @@
 #            iterations: compile and training env steps/s (issue 5)                T_TRAIN (200)
 #   eval     bench_eval.py --env.impl warp: EVAL_EPISODES (1000) deterministic episodes of
 #            EVAL_LENGTH (100) steps per scene, random weights (issue 6)            T_EVAL (150)
+#   groups   bench_warp.py --apis jax --groups-batch 683: the 12 multi_osc scenes' pure physics as
+#            the multi-env's groups, back to back through MJX (one mjx.step per substep), under
+#            GRAPH's mode: the env stage's physics without the env                T_GROUPS (150)
 #   physics  bench_warp.py on PHYS_SCENES (the Sawyer scenes), 16384/4096/1024 worlds (issue 2)
 #                                                                                  T_PHYS (70)
 # GRAPH (e.g. WARP): the CUDA graph mode of every stage's Warp calls (env.warp_graph_mode;
@@ -52,6 +55,11 @@ for s in ${WARP_STAGES:-env train eval physics}; do
     physics) XLA_PYTHON_CLIENT_MEM_FRACTION=${XLA_PYTHON_CLIENT_MEM_FRACTION:-0.5} \
             stage physics "${T_PHYS:-70}" $PY benchmarks/bench_warp.py \
             --scenes ${PHYS_SCENES:-Sawyer_Lift Sawyer_Door Sawyer_Wipe} --batches 16384 4096 1024 --out "$RES/warp_phys" ;;
-    *) echo "warp_suite: unknown stage $s; valid: env envnone train eval physics" >&2; exit 2 ;;
+    groups) XLA_PYTHON_CLIENT_MEM_FRACTION=${XLA_PYTHON_CLIENT_MEM_FRACTION:-0.5} \
+            stage "groups${GRAPH:+_$GRAPH}" "${T_GROUPS:-150}" $PY benchmarks/bench_warp.py --apis jax \
+            --batches --groups-batch 683 ${GRAPH:+--graph-mode "$GRAPH"} --out "$RES/warp_groups${GRAPH:+_$GRAPH}" \
+            --scenes Jaco_Lift Jaco_Door Jaco_Wipe IIWA_Lift IIWA_Door IIWA_Wipe Kinova3_Lift Kinova3_Door \
+            Kinova3_Wipe Sawyer_Lift Sawyer_Door Sawyer_Wipe ;;
+    *) echo "warp_suite: unknown stage $s; valid: env envnone train eval groups physics" >&2; exit 2 ;;
     esac
 done

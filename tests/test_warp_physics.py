@@ -130,6 +130,12 @@ def test_batch_copies_size_the_shared_contact_arrays(lift):
     assert e3.free_model.opt.disableflags != lift.mjx_model.opt.disableflags
     assert (int(lift.mjx_model.opt.iterations), int(lift.mjx_model.opt.ls_iterations)) == \
         env_lib.SOLVER_CAPS
+    from mujoco.mjx.third_party.mujoco_warp._src.types import OverflowType
+
+    for mx in (lift.mjx_model, lift.free_model):  # the caps' own warnings off, the rest on
+        warn = int(mx.opt._impl.warn_overflow)
+        assert warn & int(OverflowType.ITERATIONS | OverflowType.LS_ITERATIONS) == 0
+        assert warn & int(OverflowType.NARROWPHASE | OverflowType.NEFC) != 0
 
 
 def test_batched_step_keeps_worlds_apart_and_auto_resets(lift):

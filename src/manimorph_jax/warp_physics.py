@@ -171,7 +171,21 @@ def put_models(m: mujoco.MjModel, opt: dict[str, Any],
         warnings.filterwarnings("ignore", message=r"geom \d+: friction\[0\]")
         kw = {} if graph_mode is None else {
             "graph_mode": getattr(warp.JaxCallableGraphMode, graph_mode)}
-        return mjx.put_model(full, impl="warp", **kw), mjx.put_model(free, impl="warp", **kw)
+        return tuple(_quiet_solver_caps(mjx.put_model(x, impl="warp", **kw)) for x in (full, free))
+
+
+def _quiet_solver_caps(mx: Any) -> Any:
+    """`mx` without MuJoCo Warp's device-side warnings of solver and line-search iteration
+    limits reached (its `opt.warn_overflow` bits ITERATIONS and LS_ITERATIONS). The envs cap
+    both on purpose (env.SOLVER_CAPS), so most steps reach them, and every world that does
+    printed a line from inside the kernels (28,464 lines in 20 s of the multi-env rollout,
+    session 27 on an H100). The other overflow warnings (contact and constraint arrays, CCD)
+    stay on."""
+    from mujoco.mjx.third_party.mujoco_warp._src.types import OverflowType
+
+    impl = mx.opt._impl
+    warn = int(impl.warn_overflow) & ~int(OverflowType.ITERATIONS | OverflowType.LS_ITERATIONS)
+    return mx.replace(opt=mx.opt.replace(_impl=impl.replace(warn_overflow=warn)))
 
 
 def make_data(m: mujoco.MjModel, batch: int, contacts_per_world: int) -> Any:
