@@ -93,6 +93,7 @@ def bench(cfg: config.ExperimentConfig, iterations: int, fused: bool = False) ->
     state = trainer.fns.init(jax.random.PRNGKey(cfg.seed))
     jax.block_until_ready(state)
     t_init = time.perf_counter() - t0
+    print(f"init {t_init:.1f} s", flush=True)
     compiled = {
         "num_envs": cfg.ppo.num_envs,
         "unroll_length": cfg.ppo.unroll_length,
@@ -111,11 +112,15 @@ def bench(cfg: config.ExperimentConfig, iterations: int, fused: bool = False) ->
     state, _ = trainer.fns.iteration(state)
     jax.block_until_ready(state)
     t_first = time.perf_counter() - t0
+    print(f"first iteration {t_first:.1f} s ({cfg.ppo.steps_per_iteration / t_first:,.0f} env steps/s); "
+          f"timing {iterations} more, then {iterations} phase by phase", flush=True)
     t0 = time.perf_counter()
     for _ in range(iterations):
         state, metrics = trainer.fns.iteration(state)
     jax.block_until_ready(state)
     t_iter = (time.perf_counter() - t0) / iterations
+    print(f"iterations {t_iter:.2f} s each ({cfg.ppo.steps_per_iteration / t_iter:,.0f} env steps/s)",
+          flush=True)
     phases: dict[str, float] = {}
     for _ in range(iterations):  # the same iterations again, each phase waited for and timed
         state, _, secs = trainer.fns.timed_iteration(state)
@@ -133,6 +138,8 @@ def bench(cfg: config.ExperimentConfig, iterations: int, fused: bool = False) ->
     }
     if workers:  # the env-only baseline would trace the whole multi-env here: bench_env has it
         return row
+    print("phases " + ", ".join(f"{k} {v:.2f} s" for k, v in phases.items())
+          + "; the env alone next (compiles its rollout)", flush=True)
     env_run = _env_only(trainer.env, cfg.ppo.unroll_length)
     env_state = jax.jit(trainer.env.reset)(jax.random.PRNGKey(1))
     env_state = jax.block_until_ready(env_run(env_state))

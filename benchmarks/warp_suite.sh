@@ -9,7 +9,7 @@
 #            program: env steps/s, the same groups' pure Warp physics, their ratio, the compile
 #            (issue 3)                                                              T_ENV (170)
 #   envnone  env with no CUDA graphs (--warp-graph-mode NONE; warp_physics.GRAPH_MODE)
-#   train    bench_train.py --env.impl warp: multi_osc at TRAIN_ENVS (8196), TRAIN_ITERS (3)
+#   train    bench_train.py --env.impl warp: multi_osc at TRAIN_ENVS (8196), TRAIN_ITERS (1)
 #            iterations: compile and training env steps/s (issue 5)                T_TRAIN (200)
 #   eval     bench_eval.py --env.impl warp: EVAL_EPISODES (1000) deterministic episodes of
 #            EVAL_LENGTH (100) steps per scene, random weights (issue 6)            T_EVAL (150)
@@ -47,7 +47,7 @@ for s in ${WARP_STAGES:-env train eval physics}; do
             --batch "${ENV_BATCH:-8196}" --steps "${ENV_STEPS:-20}" --control osc --warp-graph-mode NONE \
             --out "$RES/bench_env_warp_nograph" ;;
     train) stage train "${T_TRAIN:-200}" $PY benchmarks/bench_train.py --exp multi_osc \
-            --num-envs "${TRAIN_ENVS:-8196}" --iterations "${TRAIN_ITERS:-3}" --out "$RES/bench_train_warp" \
+            --num-envs "${TRAIN_ENVS:-8196}" --iterations "${TRAIN_ITERS:-1}" --out "$RES/bench_train_warp" \
             --env.impl warp "${GTRAIN[@]}" ;;
     eval) stage eval "${T_EVAL:-150}" $PY benchmarks/bench_eval.py --exp multi_osc \
             --episodes "${EVAL_EPISODES:-1000}" --episode-length "${EVAL_LENGTH:-100}" \
