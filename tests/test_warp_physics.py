@@ -109,6 +109,12 @@ def test_bad_impl_and_options_are_refused(monkeypatch):
         env_lib.EnvConfig(impl="warp", ls_loop="while")
     with pytest.raises(config.ConfigError, match="unknown env.impl 'x'; valid choices: jax, warp"):
         config.apply_overrides(config.get_experiment("sawyer_lift_osc"), ["--env.impl", "x"])
+    modes = "NONE, JAX, WARP, WARP_STAGED, WARP_STAGED_EX"
+    with pytest.raises(ValueError, match=f"unknown warp_graph_mode 'CUDA'; valid: {modes}"):
+        env_lib.EnvConfig(impl="warp", warp_graph_mode="CUDA")
+    with pytest.raises(config.ConfigError, match=f"unknown env.warp_graph_mode 'x'; valid choices: {modes}"):
+        config.apply_overrides(config.get_experiment("sawyer_lift_osc"),
+                               ["--env.impl", "warp", "--env.warp-graph-mode", "x"])
     real = importlib.util.find_spec
     monkeypatch.setattr(importlib.util, "find_spec",
                         lambda name, *a: None if name == "warp" else real(name, *a))

@@ -61,6 +61,10 @@ class GroupConfig:
         return f"{self.robot}_{self.task}_{self.control}"
 
 
+WARP_GRAPH_MODES = ("NONE", "JAX", "WARP", "WARP_STAGED", "WARP_STAGED_EX")
+"""warp.JaxCallableGraphMode names: env.warp_graph_mode's choices (manimorph_jax.warp_physics)."""
+
+
 @dataclasses.dataclass(frozen=True, kw_only=True)
 class EnvConfig:
     """Which worlds are simulated.
@@ -101,7 +105,7 @@ class EnvConfig:
     stage_barriers: bool = False
     max_contact_points: int | None = 32  # = manimorph_jax.env.CONTACT_CAP
     impl: str = "jax"  # one of manimorph_jax.warp_physics.IMPLS
-    warp_graph_mode: str | None = None  # one of manimorph_jax.warp_physics.GRAPH_MODES
+    warp_graph_mode: str | None = None  # one of WARP_GRAPH_MODES
 
     def __post_init__(self):
         if self.kind not in ENV_KINDS:
@@ -129,10 +133,9 @@ class EnvConfig:
             raise ConfigError("env.newton_loop fixed and env.stage_barriers: choose one")
         if self.impl not in ("jax", "warp"):
             raise ConfigError(f"unknown env.impl {self.impl!r}; valid choices: jax, warp")
-        graph_modes = ("NONE", "JAX", "WARP", "WARP_STAGED", "WARP_STAGED_EX")  # = warp_physics.GRAPH_MODES
-        if self.warp_graph_mode is not None and self.warp_graph_mode not in graph_modes:
+        if self.warp_graph_mode is not None and self.warp_graph_mode not in WARP_GRAPH_MODES:
             raise ConfigError(f"unknown env.warp_graph_mode {self.warp_graph_mode!r}; valid "
-                              f"choices: {', '.join(graph_modes)}")
+                              f"choices: {', '.join(WARP_GRAPH_MODES)}")
         if self.impl == "warp" and (self.ls_loop != "scan" or self.newton_loop != "while"
                                     or self.stage_barriers):
             raise ConfigError("env.impl warp runs Warp's own solver: env.ls_loop, "

@@ -41,6 +41,8 @@ import mujoco
 import numpy as np
 from mujoco import mjx
 
+from manimorph_jax.config import WARP_GRAPH_MODES
+
 IMPLS = ("jax", "warp")
 """EnvConfig.impl choices: MJX's JAX implementation (default) or its Warp implementation."""
 
@@ -72,15 +74,15 @@ def rows_per_world(m: mujoco.MjModel, contacts_per_world: int) -> int:
     return int(contacts_per_world * max(per_contact, 1) + 2 * m.nv + 6 * m.neq + 8)
 
 
-GRAPH_MODES = ("NONE", "JAX", "WARP", "WARP_STAGED", "WARP_STAGED_EX")
+GRAPH_MODES = WARP_GRAPH_MODES
 """warp.JaxCallableGraphMode names (EnvConfig.warp_graph_mode)."""
 
 GRAPH_MODE = "WARP_STAGED"
 """How MJX's Warp calls use CUDA graphs on a GPU (warp.JaxCallableGraphMode): each call site
 captures one graph, with staging buffers that its inputs and outputs are copied through (on a
 CPU, MJX's default). MJX's default, WARP, captures a graph per set of buffer addresses and keeps
-the last 32 per call site; the envs' buffers change from call to call, so it would capture
-every call."""
+the last 32 per call site: a call whose buffers moved captures again. Which of the two is faster
+for the envs is not measured yet (BENCHMARKS.md, session 27)."""
 
 
 class _StreamRegistry:
@@ -178,9 +180,8 @@ def _quiet_solver_caps(mx: Any) -> Any:
     """`mx` without MuJoCo Warp's device-side warnings of solver and line-search iteration
     limits reached (its `opt.warn_overflow` bits ITERATIONS and LS_ITERATIONS). The envs cap
     both on purpose (env.SOLVER_CAPS), so most steps reach them, and every world that does
-    printed a line from inside the kernels (28,464 lines in 20 s of the multi-env rollout,
-    session 27 on an H100). The other overflow warnings (contact and constraint arrays, CCD)
-    stay on."""
+    printed a line from inside the kernels (28,464 lines in bench_env's multi-env stage, session
+    27 on an H100). The other overflow warnings (contact and constraint arrays, CCD) stay on."""
     from mujoco.mjx.third_party.mujoco_warp._src.types import OverflowType
 
     impl = mx.opt._impl
