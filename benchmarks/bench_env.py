@@ -315,6 +315,9 @@ def main(argv=None) -> int:
     p.add_argument("--warp-graph-mode", default=None,
                    help="impl warp on a GPU: the CUDA graph mode of MJX's Warp calls "
                         "(warp.JaxCallableGraphMode name; default warp_physics.GRAPH_MODE)")
+    p.add_argument("--warp-substep", choices=("split", "forward"), default="split",
+                   help="impl warp: the substep (EnvConfig.warp_substep: step1 / controller / "
+                        "step2, or a constraint-free forward and a whole step)")
     p.add_argument("--out", default=str(RESULTS / "bench_env"), help="output path without suffix")
     p.add_argument("--workers", type=int, default=None,
                    help="trace each group in its own process, this many at once, and run the "
@@ -357,7 +360,8 @@ def main(argv=None) -> int:
                             solver_iterations=args.iterations, ls_iterations=args.ls_iterations,
                             solver_tolerance=args.tolerance, ls_loop=args.ls_loop,
                             newton_loop=args.newton_loop, stage_barriers=args.stage_barriers,
-                            max_contact_points=args.max_contact_points, impl=args.impl)
+                            max_contact_points=args.max_contact_points, impl=args.impl,
+                            warp_substep=args.warp_substep)
     t = time.perf_counter()
     me = menv.make_multi_env(groups, args.batch, cfg)
     t_build = time.perf_counter() - t
@@ -400,7 +404,7 @@ def _report(args, groups, describe, batch, t_build, env_res, phys, extra) -> int
         "substeps": args.substeps, "iterations": args.iterations,
         "ls_iterations": args.ls_iterations, "tolerance": args.tolerance, "ls_loop": args.ls_loop,
         "newton_loop": args.newton_loop, "impl": args.impl,
-        "warp_graph_mode": args.warp_graph_mode,
+        "warp_graph_mode": args.warp_graph_mode, "warp_substep": args.warp_substep,
         "stage_barriers": args.stage_barriers, "max_contact_points": args.max_contact_points, "device": f"{dev.platform}:{getattr(dev, 'device_kind', '')}",
         "machine": logging_utils.machine_id(),
         "jax": jax.__version__, "python": platform.python_version(), "build_s": t_build,

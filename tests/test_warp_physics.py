@@ -112,6 +112,8 @@ def test_bad_impl_and_options_are_refused(monkeypatch):
     modes = "NONE, JAX, WARP, WARP_STAGED, WARP_STAGED_EX"
     with pytest.raises(ValueError, match=f"unknown warp_graph_mode 'CUDA'; valid: {modes}"):
         env_lib.EnvConfig(impl="warp", warp_graph_mode="CUDA")
+    with pytest.raises(ValueError, match="unknown warp_substep 'both'; valid: split, forward"):
+        env_lib.EnvConfig(impl="warp", warp_substep="both")
     with pytest.raises(config.ConfigError, match=f"unknown env.warp_graph_mode 'x'; valid choices: {modes}"):
         config.apply_overrides(config.get_experiment("sawyer_lift_osc"),
                                ["--env.impl", "warp", "--env.warp-graph-mode", "x"])
@@ -138,6 +140,11 @@ def test_batch_copies_size_the_shared_contact_arrays(lift):
         env_lib.SOLVER_CAPS
     from mujoco.mjx.third_party.mujoco_warp._src.types import OverflowType
 
+    import warp
+
+    core = warp._src.context.runtime.core  # put_models counted the stream registrations
+    assert core.wp_cuda_stream_register == core._manimorph_stream_registry.register
+    assert core.wp_cuda_stream_unregister == core._manimorph_stream_registry.unregister
     for mx in (lift.mjx_model, lift.free_model):  # the caps' own warnings off, the rest on
         warn = int(mx.opt._impl.warn_overflow)
         assert warn & int(OverflowType.ITERATIONS | OverflowType.LS_ITERATIONS) == 0
@@ -176,6 +183,34 @@ def test_batched_step_keeps_worlds_apart_and_auto_resets(lift):
 # ------------------------------------------------------------------ against robosuite
 WARP_ROBOTS = 2
 """Reference robots the Warp contact tests compile a scene for."""
+
+
+def test_split_substep_equals_forward_then_step(lift):
+    """The "split" substep (step1, the controller, step2: warp_physics.split_step) and the
+    "forward" one (a constraint-free forward for the controller, then mjx.step) are the same
+    physics: three worlds' control steps (25 substeps each, OSC, random actions) agree bit for
+    bit in qpos, qvel and reward, as do step2(step1(d)) and mjx.step(d) for random ctrl."""
+    from mujoco import mjx
+
+    fwd = env_lib.make_env("Sawyer", "lift", env_lib.EnvConfig(impl="warp", horizon=2,
+                                                               warp_substep="forward"))
+    keys = jax.random.split(jax.random.PRNGKey(4), 3)
+    action = jax.random.uniform(jax.random.PRNGKey(5), (3, N_MAX, A_SLOT), minval=-1, maxval=1)
+    reset = jax.jit(lambda k: jax.vmap(lift.for_batch(3).reset)(k))
+    s0 = reset(keys)
+    a = jax.jit(lambda s, x: env_lib.batch_step(lift, s, x))(s0, action)
+    b = jax.jit(lambda s, x: env_lib.batch_step(fwd, s, x))(s0, action)
+    for f in ("qpos", "qvel"):
+        np.testing.assert_array_equal(np.asarray(getattr(a.data, f)), np.asarray(getattr(b.data, f)))
+    np.testing.assert_array_equal(np.asarray(a.reward), np.asarray(b.reward))
+    assert np.abs(np.asarray(a.data.qpos) - np.asarray(s0.data.qpos)).max() > 1e-3
+    step1, step2 = warp_physics.split_step()
+    m = lift.mjx_model
+    ctrl = jax.random.uniform(jax.random.PRNGKey(6), s0.data.ctrl.shape, minval=-1, maxval=1)
+    whole = jax.jit(jax.vmap(lambda d, u: mjx.step(m, d.replace(ctrl=u))))(s0.data, ctrl)
+    split = jax.jit(jax.vmap(lambda d, u: step2(m, step1(m, d).replace(ctrl=u))))(s0.data, ctrl)
+    for f in ("qpos", "qvel", "qacc", "time"):
+        np.testing.assert_array_equal(np.asarray(getattr(whole, f)), np.asarray(getattr(split, f)))
 
 
 @pytest.mark.robosuite

@@ -63,6 +63,8 @@ class GroupConfig:
 
 WARP_GRAPH_MODES = ("NONE", "JAX", "WARP", "WARP_STAGED", "WARP_STAGED_EX")
 """warp.JaxCallableGraphMode names: env.warp_graph_mode's choices (manimorph_jax.warp_physics)."""
+WARP_SUBSTEPS = ("split", "forward")
+"""env.warp_substep's choices (manimorph_jax.warp_physics.SUBSTEPS)."""
 
 
 @dataclasses.dataclass(frozen=True, kw_only=True)
@@ -91,6 +93,9 @@ class EnvConfig:
         kernels; needs warp-lang: manimorph_jax.warp_physics, manimorph_jax.env.EnvConfig.impl).
       warp_graph_mode: impl warp on a GPU: the CUDA graph mode of MJX's Warp calls
         (manimorph_jax.env.EnvConfig.warp_graph_mode; None: warp_physics.GRAPH_MODE).
+      warp_substep: impl warp: "split" (default: mujoco_warp's step1, the controller, step2) or
+        "forward" (a constraint-free forward for the controller, then a full step; the
+        substep before session 27); manimorph_jax.env.EnvConfig.warp_substep.
     """
 
     kind: str = "mjx"
@@ -106,6 +111,7 @@ class EnvConfig:
     max_contact_points: int | None = 32  # = manimorph_jax.env.CONTACT_CAP
     impl: str = "jax"  # one of manimorph_jax.warp_physics.IMPLS
     warp_graph_mode: str | None = None  # one of WARP_GRAPH_MODES
+    warp_substep: str = "split"  # one of WARP_SUBSTEPS
 
     def __post_init__(self):
         if self.kind not in ENV_KINDS:
@@ -136,6 +142,9 @@ class EnvConfig:
         if self.warp_graph_mode is not None and self.warp_graph_mode not in WARP_GRAPH_MODES:
             raise ConfigError(f"unknown env.warp_graph_mode {self.warp_graph_mode!r}; valid "
                               f"choices: {', '.join(WARP_GRAPH_MODES)}")
+        if self.warp_substep not in WARP_SUBSTEPS:
+            raise ConfigError(f"unknown env.warp_substep {self.warp_substep!r}; valid choices: "
+                              f"{', '.join(WARP_SUBSTEPS)}")
         if self.impl == "warp" and (self.ls_loop != "scan" or self.newton_loop != "while"
                                     or self.stage_barriers):
             raise ConfigError("env.impl warp runs Warp's own solver: env.ls_loop, "

@@ -620,7 +620,7 @@ def physics_substep(
 def physics_substep_warp(
     control: str,
     m: mjx.Model,
-    m_free: mjx.Model,
+    m_free: mjx.Model | None,
     spec: ArmSpec,
     d: mjx.Data,
     cs: ControllerState,
@@ -628,24 +628,34 @@ def physics_substep_warp(
     grip_action: jax.Array,
     first: jax.Array,
 ) -> tuple[mjx.Data, ControllerState]:
-    """`physics_substep` under MJX's Warp implementation (warp_physics).
+    """`physics_substep` under MJX's Warp implementation (warp_physics): the controller's
+    inputs at the state being integrated, then the step with the new ctrl (robosuite's torques
+    from robosuite's state), in one of two ways with the same result:
 
-    MJX wraps Warp's whole `forward` and `step`, not its stages, so the controller's inputs
-    come from `mjx.forward` of `m_free` (the model with mjDSBL_CONSTRAINT: kinematics, CoM
-    frames, mass matrix and bias forces, no collision, constraint rows or solver) at the state
-    being integrated, and `mjx.step` of `m` then runs the full step with the new ctrl: the
-    same torques from the same state as robosuite's, the smooth stages computed twice.
+    - m_free None ("split"): warp_physics.split_step's step1 (position and velocity stages of
+      `m`), the controller on its state, then step2 (actuation, acceleration, solver, Euler):
+      every stage once, as robosuite's lite_physics mj_step1 / mj_step2.
+    - m_free given ("forward"): `mjx.forward` of `m_free` (the model with mjDSBL_CONSTRAINT:
+      kinematics, CoM frames, mass matrix and bias forces, no collision, constraint rows or
+      solver), then the whole `mjx.step` of `m`: the smooth stages computed twice.
 
     Args:
-      m: the full warp model.  m_free: the constraint-free one (warp_physics.put_models).
+      m: the full warp model.  m_free: the constraint-free one (warp_physics.put_models), or None.
       Others: as physics_substep.
     """
     if m.opt.integrator != mujoco.mjtIntegrator.mjINT_EULER:
         raise ValueError("physics_substep_warp implements robosuite's Euler integrator only")
-    s = arm_state(m_free, mjx.forward(m_free, d), spec)
+    if m_free is None:
+        step1, step2 = warp_physics.split_step()
+        d = step1(m, d)
+        s = arm_state(m, d, spec)
+    else:
+        s = arm_state(m_free, mjx.forward(m_free, d), spec)
     cs = jax.lax.cond(first, lambda c: set_goal(control, spec, s, c, arm_action, grip_action),
                       lambda c: c, cs)
     ctrl, cs = compute_ctrl(control, m, spec, s, cs, d.ctrl)
+    if m_free is None:
+        return step2(m, d.replace(ctrl=ctrl)), cs
     return mjx.step(m, d.replace(ctrl=ctrl)), cs
 
 
@@ -717,14 +727,16 @@ def control_step(
     ls_loop: str = "scan",
     newton_loop: str = "while",
     m_free: mjx.Model | None = None,
+    warp: bool = False,
 ) -> tuple[mjx.Data, ControllerState]:
     """One 20 Hz env step: n_substeps physics substeps, the goal set on the first only
-    (`barriers`, `ls_loop`, `newton_loop`: see physics_substep; `m_free`: the constraint-free
-    model of the Warp implementation, whose substep is physics_substep_warp)."""
+    (`barriers`, `ls_loop`, `newton_loop`: see physics_substep). `warp` (or an `m_free`): `m` is
+    of the Warp implementation and the substep is physics_substep_warp's, whose `m_free` (the
+    constraint-free model) selects its "forward" substep, None its "split" one."""
 
     def body(i, carry):
         d, cs = carry
-        if m_free is not None:
+        if warp or m_free is not None:
             return physics_substep_warp(control, m, m_free, spec, d, cs, arm_action,
                                         grip_action, i == 0)
         return physics_substep(control, m, spec, d, cs, arm_action, grip_action, i == 0,

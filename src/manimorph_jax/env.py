@@ -126,6 +126,10 @@ class EnvConfig:
         newton_loop and stage_barriers keep their defaults.
       warp_graph_mode: under impl "warp" on a GPU, how MJX's Warp calls use CUDA graphs (one
         of warp_physics.GRAPH_MODES; None: warp_physics.GRAPH_MODE). Ignored on a CPU.
+      warp_substep: under impl "warp", the substep (warp_physics.SUBSTEPS): "split" (default)
+        runs mujoco_warp's step1, the controller on its state, then step2 (one pass of every
+        stage; warp_physics.split_step); "forward" runs a constraint-free `mjx.forward` for the
+        controller, then a whole `mjx.step` (the smooth stages twice). Same result.
     """
 
     control: str = "osc"
@@ -142,6 +146,7 @@ class EnvConfig:
     max_contact_points: int | None = CONTACT_CAP
     impl: str = "jax"
     warp_graph_mode: str | None = None
+    warp_substep: str = "split"
 
     def __post_init__(self):
         if self.control not in ctl.CONTROLS:
@@ -167,6 +172,9 @@ class EnvConfig:
             raise ValueError("newton_loop 'fixed' and stage_barriers: choose one")
         if self.impl not in warp_physics.IMPLS:
             raise ValueError(f"unknown impl {self.impl!r}; valid: {', '.join(warp_physics.IMPLS)}")
+        if self.warp_substep not in warp_physics.SUBSTEPS:
+            raise ValueError(f"unknown warp_substep {self.warp_substep!r}; valid: "
+                             f"{', '.join(warp_physics.SUBSTEPS)}")
         if self.warp_graph_mode is not None and self.warp_graph_mode not in warp_physics.GRAPH_MODES:
             raise ValueError(f"unknown warp_graph_mode {self.warp_graph_mode!r}; valid: "
                              f"{', '.join(warp_physics.GRAPH_MODES)}")
@@ -428,13 +436,15 @@ class Env:
           The next State (after an auto-reset where done | truncation).
         """
         m = self.model(state.info["model"])
-        m_free = self.free_model  # impl "warp": the controller's constraint-free model
+        warp = self.cfg.impl == "warp"
+        # impl warp, substep "forward": the controller's constraint-free model
+        m_free = self.free_model if warp and self.cfg.warp_substep == "forward" else None
         if m_free is not None and state.info["model"]:
             m_free = m_free.replace(**state.info["model"])
         arm_a, grip_a = self.split_action(jnp.asarray(action, state.data.qpos.dtype))
         d, cs = ctl.control_step(self.cfg.control, m, self.arm, state.data, state.info["ctrl"],
                                  arm_a, grip_a, self.cfg.n_substeps, self.cfg.stage_barriers,
-                                 self.cfg.ls_loop, self.cfg.newton_loop, m_free)
+                                 self.cfg.ls_loop, self.cfg.newton_loop, m_free, warp)
         tstate = self.task.after_step(m, d, state.info["tstate"])
         terms = self.task.reward_terms(m, d, tstate)
         reward = jnp.asarray(self.task.reward(terms), jnp.float32)

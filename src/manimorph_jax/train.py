@@ -66,7 +66,7 @@ def make_env(cfg: ExperimentConfig, envs_per_group: int, *, only_group: int | No
         ls_loop=cfg.env.ls_loop, newton_loop=cfg.env.newton_loop,
         stage_barriers=cfg.env.stage_barriers,
         max_contact_points=cfg.env.max_contact_points, impl=cfg.env.impl,
-        warp_graph_mode=cfg.env.warp_graph_mode),
+        warp_graph_mode=cfg.env.warp_graph_mode, warp_substep=cfg.env.warp_substep),
         metric_names=metric_names)
     return MjxEnv(multi, reach_reward=cfg.env.reward == "reach",
                   _sizes=tuple(sizes) if sizes else None)

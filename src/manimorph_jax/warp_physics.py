@@ -31,7 +31,9 @@ module does not need it, building a warp env does (`require`).
 from __future__ import annotations
 
 import copy
+import functools
 import importlib.util
+import types
 import warnings
 from typing import Any
 
@@ -41,7 +43,7 @@ import mujoco
 import numpy as np
 from mujoco import mjx
 
-from manimorph_jax.config import WARP_GRAPH_MODES
+from manimorph_jax.config import WARP_GRAPH_MODES, WARP_SUBSTEPS
 
 IMPLS = ("jax", "warp")
 """EnvConfig.impl choices: MJX's JAX implementation (default) or its Warp implementation."""
@@ -187,6 +189,57 @@ def _quiet_solver_caps(mx: Any) -> Any:
     impl = mx.opt._impl
     warn = int(impl.warn_overflow) & ~int(OverflowType.ITERATIONS | OverflowType.LS_ITERATIONS)
     return mx.replace(opt=mx.opt.replace(_impl=impl.replace(warn_overflow=warn)))
+
+
+SUBSTEPS = WARP_SUBSTEPS
+"""EnvConfig.warp_substep choices: "split" (mujoco_warp's step1, the controller, step2) or
+"forward" (a constraint-free forward for the controller, then a full step)."""
+
+
+@functools.lru_cache(maxsize=None)
+def split_step() -> tuple[Any, Any]:
+    """(step1, step2): MJX's Warp `mjx.step` as two calls, `step1(m, d)` running MuJoCo Warp's
+    position and velocity stages (kinematics, collision, constraint rows, mass matrix and its
+    factor, bias forces, their sensors) and `step2(m, d)` the rest (actuation, acceleration,
+    solver, Euler), as C MuJoCo's mj_step1 / mj_step2, so that the controller can set ctrl
+    between them from the state being integrated without a second pass of the smooth stages.
+
+    MJX 3.17 wraps only Warp's whole `forward` and `step`. These are its own `step` call with
+    the mujoco_warp function it calls swapped: its generated shim (whose only use of mujoco_warp
+    is the final `step(_m, _d)`) and its FFI wrapper are rebuilt from their code objects, so
+    every Data field and option is passed and returned as MJX's step does (all 168 outputs are
+    in-out buffers: what a stage does not write passes through). step2(step1(d) with ctrl) equals
+    mjx.step(d with ctrl) bit for bit on this CPU (tests/test_warp_physics.py).
+    """
+    from mujoco.mjx.warp import ffi as mjx_ffi
+    from mujoco.mjx.warp import forward as mjx_forward
+
+    raw_shim = mjx_forward._step_shim.__wrapped__
+    raw_impl = mjx_forward._step_jax_impl
+    stages = raw_shim.__globals__["mjwarp"]
+
+    def build(stage):
+        shim = types.FunctionType(
+            raw_shim.__code__, dict(raw_shim.__globals__, mjwarp=types.SimpleNamespace(step=stage)),
+            f"_{stage.__name__}_shim", raw_shim.__defaults__, raw_shim.__closure__)
+        shim.__annotations__ = dict(raw_shim.__annotations__)
+        shim = mjx_ffi.format_args_for_warp(shim)
+        impl = types.FunctionType(raw_impl.__code__, dict(raw_impl.__globals__, _step_shim=shim),
+                                  f"_{stage.__name__}_jax_impl")
+
+        @jax.custom_batching.custom_vmap
+        @mjx_ffi.marshal_jax_warp_callable
+        def call(m, d):
+            return impl(m, d)
+
+        @call.def_vmap
+        @mjx_ffi.marshal_custom_vmap
+        def _call_vmap(axis_size, is_batched, m, d):
+            return call(m, d), is_batched[1]
+
+        return call
+
+    return build(stages.step1), build(stages.step2)
 
 
 def make_data(m: mujoco.MjModel, batch: int, contacts_per_world: int) -> Any:
