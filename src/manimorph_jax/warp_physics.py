@@ -15,9 +15,11 @@ from it beyond `mjx.step`:
   one copy per batch size (`Env.for_batch`). Nested vmaps of a warp env are not supported.
 - The controller reads the state's kinematics and dynamics (site frames, Jacobian, mass
   matrix, bias forces) before the torques are set. MJX wraps Warp's `forward` and `step` but
-  not its position/velocity stages, so the substep runs `mjx.forward` of a second model with
-  the constraint stage disabled (`mjDSBL_CONSTRAINT`: no collision, constraint rows or solver)
-  for the controller's inputs, then `mjx.step` of the full model with the new ctrl
+  not its stages, so `split_step` rebuilds MJX's step call around MuJoCo Warp's `step1` and
+  `step2`, and the substep runs step1, the controller, step2 (EnvConfig.warp_substep "split",
+  the default); "forward" runs `mjx.forward` of a second model with the constraint stage
+  disabled (`mjDSBL_CONSTRAINT`: no collision, constraint rows or solver) for the
+  controller's inputs, then `mjx.step` of the full model with the new ctrl
   (controllers.physics_substep_warp).
 - The contact cap (scenes.with_contact_cap) and manimorph_jax.mjx_solver are JAX-implementation
   code: under Warp, `EnvConfig.max_contact_points` sizes the shared contact arrays instead
