@@ -20,6 +20,8 @@
 #                                                                                  T_PHYS (70)
 # GRAPH (e.g. WARP): the CUDA graph mode of every stage's Warp calls (env.warp_graph_mode;
 # default warp_physics.GRAPH_MODE).
+# SUBSTEP (split or forward): the envs' Warp substep in env, train and eval (env.warp_substep;
+# default split).
 # Results in $RES (device_warp.sh sets it to $OUT/res): <stage>.log and each script's json/md.
 # On a CPU (with warp-lang installed) small sizes check the path, e.g.
 #   RES=/tmp/ws ENV_BATCH=24 ENV_STEPS=2 TRAIN_ENVS=24 TRAIN_ITERS=1 EVAL_EPISODES=2 EVAL_LENGTH=3 \
@@ -30,6 +32,7 @@ PY=${PY:-python3}
 mkdir -p "$RES"
 GENV=() GTRAIN=()
 [ -n "${GRAPH:-}" ] && GENV=(--warp-graph-mode "$GRAPH") GTRAIN=(--env.warp-graph-mode "$GRAPH")
+[ -n "${SUBSTEP:-}" ] && GENV+=(--warp-substep "$SUBSTEP") GTRAIN+=(--env.warp-substep "$SUBSTEP")
 stage() {
     local name=$1 limit=$2
     shift 2
