@@ -39,6 +39,7 @@ import jax.numpy as jnp
 from mujoco import mjx
 
 from manimorph_jax import controllers as ctl
+from manimorph_jax.config import WARP_GRAPH_MODES, WARP_SUBSTEPS
 from manimorph_jax import env as env_lib
 from manimorph_jax import logging_utils
 from manimorph_jax import multi_env as menv
@@ -312,10 +313,10 @@ def main(argv=None) -> int:
     p.add_argument("--impl", choices=("jax", "warp"), default="jax",
                    help="MJX's implementation of the physics, env and physics baseline "
                         "(EnvConfig.impl; warp needs warp-lang and runs traced here: --workers 0)")
-    p.add_argument("--warp-graph-mode", default=None,
+    p.add_argument("--warp-graph-mode", default=None, choices=WARP_GRAPH_MODES,
                    help="impl warp on a GPU: the CUDA graph mode of MJX's Warp calls "
-                        "(warp.JaxCallableGraphMode name; default warp_physics.GRAPH_MODE)")
-    p.add_argument("--warp-substep", choices=("split", "forward"), default="split",
+                        "(EnvConfig.warp_graph_mode; default warp_physics.GRAPH_MODE)")
+    p.add_argument("--warp-substep", choices=WARP_SUBSTEPS, default="split",
                    help="impl warp: the substep (EnvConfig.warp_substep: step1 / controller / "
                         "step2, or a constraint-free forward and a whole step)")
     p.add_argument("--out", default=str(RESULTS / "bench_env"), help="output path without suffix")
@@ -336,10 +337,6 @@ def main(argv=None) -> int:
         menv.groups_for(groups, args.batch)
     except ValueError as e:
         p.error(str(e))
-    if args.warp_graph_mode:
-        from manimorph_jax import warp_physics
-
-        warp_physics.GRAPH_MODE = args.warp_graph_mode
     if args.impl == "warp":
         # Warp's FFI targets are registered by the process that traces its calls, so the
         # programs are traced and compiled in this one.
@@ -361,7 +358,7 @@ def main(argv=None) -> int:
                             solver_tolerance=args.tolerance, ls_loop=args.ls_loop,
                             newton_loop=args.newton_loop, stage_barriers=args.stage_barriers,
                             max_contact_points=args.max_contact_points, impl=args.impl,
-                            warp_substep=args.warp_substep)
+                            warp_graph_mode=args.warp_graph_mode, warp_substep=args.warp_substep)
     t = time.perf_counter()
     me = menv.make_multi_env(groups, args.batch, cfg)
     t_build = time.perf_counter() - t

@@ -320,6 +320,7 @@ def main(argv=None) -> int:
     p.add_argument("--contacts-per-world", type=int, default=32,
                    help="jax api: naconmax = worlds x this (the envs' contact cap is 32)")
     p.add_argument("--njmax", type=int, default=256, help="jax api: constraint rows per world")
+    # = manimorph_jax.config.WARP_GRAPH_MODES, written out: this script imports no JAX.
     p.add_argument("--graph-mode", default=None,
                    choices=["NONE", "JAX", "WARP", "WARP_STAGED", "WARP_STAGED_EX"],
                    help="jax api: the CUDA graph mode of MJX's Warp calls (default: MJX's, WARP on "

@@ -957,8 +957,8 @@ def make_train_fns(
 
     def abstract_and_shardings():
         if "abstract" not in lazy:
-            pools = (abstract_pools()[1],) if parts and pooled and not remote_resets else ()
-            lazy["abstract"] = jax.eval_shape(abstract_init, jax.random.PRNGKey(0), *pools)
+            pools = abstract_pools()[1] if parts and pooled and not remote_resets else None
+            lazy["abstract"] = jax.eval_shape(abstract_init, jax.random.PRNGKey(0), pools)
             lazy["shardings"] = state_shardings(lazy["abstract"])
         return lazy["abstract"], lazy["shardings"]
 
