@@ -7,7 +7,7 @@
 # Stages (WARP_STAGES, default "env train eval physics"), each under its own time limit (s):
 #   env      bench_env.py --impl warp: multi_osc at ENV_BATCH (8196) worlds, the 12 groups as one
 #            program: env steps/s, the same groups' pure Warp physics, their ratio, the compile
-#            (issue 3)                                                              T_ENV (170)
+#            (issue 3); ENV_BATCH="8196 98304": one run per batch (env_b<batch>.log)  T_ENV (170)
 #   envnone  env with no CUDA graphs (--warp-graph-mode NONE; warp_physics.GRAPH_MODE)
 #   train    bench_train.py --env.impl warp: multi_osc at TRAIN_ENVS (8196), TRAIN_ITERS (1)
 #            iterations: compile and training env steps/s (issue 5)                T_TRAIN (200)
@@ -44,8 +44,12 @@ stage() {
 }
 for s in ${WARP_STAGES:-env train eval physics}; do
     case $s in
-    env) stage env "${T_ENV:-170}" $PY benchmarks/bench_env.py --impl warp --workers 0 \
-            --batch "${ENV_BATCH:-8196}" --steps "${ENV_STEPS:-20}" --control osc "${GENV[@]}" --out "$RES/bench_env_warp" ;;
+    env) set -- ${ENV_BATCH:-8196}
+        for b in "$@"; do  # several batches: a log and json per batch (env_b<batch>)
+            tag=$([ $# -gt 1 ] && echo "_b$b")
+            stage "env$tag" "${T_ENV:-170}" $PY benchmarks/bench_env.py --impl warp --workers 0 \
+                --batch "$b" --steps "${ENV_STEPS:-20}" --control osc "${GENV[@]}" --out "$RES/bench_env_warp$tag"
+        done ;;
     envnone) stage envnone "${T_ENV:-170}" $PY benchmarks/bench_env.py --impl warp --workers 0 \
             --batch "${ENV_BATCH:-8196}" --steps "${ENV_STEPS:-20}" --control osc --warp-graph-mode NONE \
             --out "$RES/bench_env_warp_nograph" ;;
