@@ -15,8 +15,9 @@
 #                                           benchmarks/warp_suite.sh) with PYTHONPATH and RES
 #                                           ($OUT/res) set; installs the .whl wheels when carried;
 #                                           sends Warp's kernel cache back as
-#                                           $OUT/kernel_cache.tar.xz (copy it to .warp/ and
-#                                           carry it: run/exec unpack it first)
+#                                           $OUT/kernel_cache.tar.xz (copy it over
+#                                           benchmarks/cache/warp_kernels_sm90.tar.xz and commit
+#                                           it, or to .warp/ and carry it: run/exec unpack both)
 #   bash benchmarks/device_warp.sh run      device call 2 on the same warm machine (carry
 #                                           .warp/part_b and .warp/slim.tar.xz; .whl's wheels
 #                                           installed by an earlier device_run.sh call): unpacks
@@ -74,12 +75,18 @@ run|exec)
     fi
     export PYTHONPATH=/tmp/site:/tmp/wsite:$PWD/src PYTHONUNBUFFERED=1
     nvidia-smi --query-gpu=name,driver_version --format=csv,noheader | tee "$RES/gpu.txt"
-    # Warp compiles its CUDA kernels at first use into ~/.cache/warp (70-95 s for a scene's first
-    # call on a cold machine, session 25): a cache packed by an earlier call and carried as
-    # .warp/kernel_cache.tar.xz is unpacked first (sm_90: H100 and H200 alike).
-    if [ -f .warp/kernel_cache.tar.xz ] && [ ! -f /tmp/warpstash/.kernels ]; then
-        mkdir -p ~/.cache && xz -dc .warp/kernel_cache.tar.xz | tar -C ~/.cache -xf - \
-            && touch /tmp/warpstash/.kernels && echo "device_warp: Warp kernel cache unpacked"
+    # Warp compiles its CUDA kernels at first use into ~/.cache/warp, one module at a time: each
+    # scene has its own kernels (its sizes are compiled in), a CCD kernel alone 27-40 s on an H100
+    # (session 27) and 83-103 s on an H200 (session 28), so a cold machine spent its 280-440 s
+    # env stages compiling them. The committed cache (benchmarks/cache/warp_kernels_sm90.tar.xz,
+    # travels with the tree) and then one carried as .warp/kernel_cache.tar.xz (newer: an
+    # earlier call's $OUT/kernel_cache.tar.xz) are unpacked first (sm_90: H100 and H200 alike).
+    if [ ! -f /tmp/warpstash/.kernels ]; then
+        mkdir -p ~/.cache
+        for kc in benchmarks/cache/warp_kernels_sm90.tar.xz .warp/kernel_cache.tar.xz; do
+            [ -f "$kc" ] && xz -dc "$kc" | tar -C ~/.cache -xf - && echo "device_warp: Warp kernel cache $kc unpacked"
+        done
+        touch /tmp/warpstash/.kernels
     fi
     if [ "$1" = exec ]; then
         shift
@@ -87,8 +94,9 @@ run|exec)
         export RES
         "$@"
         rc=$?
-        # The kernel cache for the next machine (copy it to .warp/kernel_cache.tar.xz; carry it
-        # beside .warp/part_b if it fits the 64 MiB, part_b and slim.tar.xz being 47 MB).
+        # The kernel cache for the next machine: all of ~/.cache/warp, the unpacked caches and
+        # what this call compiled (copy it over benchmarks/cache/warp_kernels_sm90.tar.xz and
+        # commit it, or to .warp/kernel_cache.tar.xz and carry it beside .warp/part_b).
         [ -d ~/.cache/warp ] && tar -C ~/.cache -cf - warp | xz -6 -T8 > "${OUT:-/tmp/out}/kernel_cache.tar.xz" \
             && ls -la "${OUT:-/tmp/out}/kernel_cache.tar.xz"
         exit $rc

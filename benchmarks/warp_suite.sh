@@ -4,7 +4,8 @@
 #
 #   bash benchmarks/device_warp.sh exec bash benchmarks/warp_suite.sh
 #
-# Stages (WARP_STAGES, default "env train eval physics"), each under its own time limit (s):
+# Stages (WARP_STAGES, default "env train eval physics"), each under its own time limit (s), in
+# order (e.g. "warm env train"):
 #   env      bench_env.py --impl warp: multi_osc at ENV_BATCH (8196) worlds, the 12 groups as one
 #            program: env steps/s, the same groups' pure Warp physics, their ratio, the compile
 #            (issue 3); ENV_BATCH="8196 98304": one run per batch (env_b<batch>.log)  T_ENV (170)
@@ -16,6 +17,12 @@
 #   groups   bench_warp.py --apis jax --groups-batch 683: the 12 multi_osc scenes' pure physics as
 #            the multi-env's groups, back to back through MJX (one mjx.step per substep), under
 #            GRAPH's mode: the env stage's physics without the env                T_GROUPS (150)
+#   warm     warp_warm.py in the background: every group's Warp kernels compiled at once, one
+#            process per group, at WARM_BATCH (ENV_BATCH's first; several: each, e.g. "8196 12000"
+#            for train and eval: the kernels depend on the batch), while the next stages go on
+#            (their XLA compiles overlap it; they then find the kernels cached); the suite waits
+#            for it at its end. Takes the stages after it to XLA_PYTHON_CLIENT_MEM_FRACTION 0.6.
+#                                                                                  T_WARM (400)
 #   physics  bench_warp.py on PHYS_SCENES (the Sawyer scenes), 16384/4096/1024 worlds (issue 2)
 #                                                                                  T_PHYS (70)
 # GRAPH (e.g. WARP): the CUDA graph mode of every stage's Warp calls (env.warp_graph_mode;
@@ -28,6 +35,10 @@
 #   WARP_STAGES="env" bash benchmarks/warp_suite.sh
 set -u
 RES=${RES:-/tmp/out/res}
+# Compiled programs go to JAX's persistent cache, which serves programs holding MJX's Warp calls
+# (same states, benchmarks/results/cpu_s28/warp_xla_cache.py): a stage run again on the same warm
+# machine skips its compile (82-168 s for the env on the H200 of session 28).
+export JAX_COMPILATION_CACHE_DIR=${JAX_COMPILATION_CACHE_DIR:-/tmp/xla_warp}
 PY=${PY:-python3}
 mkdir -p "$RES"
 GENV=() GTRAIN=()
@@ -67,6 +78,17 @@ for s in ${WARP_STAGES:-env train eval physics}; do
             --batches --groups-batch 683 ${GRAPH:+--graph-mode "$GRAPH"} --out "$RES/warp_groups${GRAPH:+_$GRAPH}" \
             --scenes Jaco_Lift Jaco_Door Jaco_Wipe IIWA_Lift IIWA_Door IIWA_Wipe Kinova3_Lift Kinova3_Door \
             Kinova3_Wipe Sawyer_Lift Sawyer_Door Sawyer_Wipe ;;
-    *) echo "warp_suite: unknown stage $s; valid: env envnone train eval groups physics" >&2; exit 2 ;;
+    warm) set -- ${ENV_BATCH:-8196}
+        timeout "${T_WARM:-400}" $PY benchmarks/warp_warm.py --batch ${WARM_BATCH:-$1} ${GRAPH:+--warp-graph-mode "$GRAPH"} \
+            ${SUBSTEP:+--warp-substep "$SUBSTEP"} > "$RES/warm.log" 2>&1 &
+        WARM_PID=$! WARM_T0=$SECONDS
+        export XLA_PYTHON_CLIENT_MEM_FRACTION=${XLA_PYTHON_CLIENT_MEM_FRACTION:-0.6}
+        echo "== warm: started in the background (pid $WARM_PID)" ;;
+    *) echo "warp_suite: unknown stage $s; valid: warm env envnone train eval groups physics" >&2; exit 2 ;;
     esac
 done
+if [ -n "${WARM_PID:-}" ]; then
+    wait "$WARM_PID"
+    echo "== warm: rc $? after $((SECONDS - WARM_T0)) s"
+    grep "^warp_warm" "$RES/warm.log" | tail -"${TAIL:-16}"
+fi
