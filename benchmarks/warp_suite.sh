@@ -23,6 +23,10 @@
 #            (their XLA compiles overlap it; they then find the kernels cached); the suite waits
 #            for it at its end. Takes the stages after it to XLA_PYTHON_CLIENT_MEM_FRACTION 0.6.
 #                                                                                  T_WARM (400)
+#   substep  bench_substep.py: one group at a time (SUB_GROUPS, default Sawyer Lift, IIWA Door, Jaco
+#            Wipe) at SUB_BATCH (683) worlds: mjx.step, step1+step2, the substeps with the
+#            controller and the whole env step, ms per control step (where the env's time beyond
+#            the physics goes)                                                    T_SUBSTEP (240)
 #   physics  bench_warp.py on PHYS_SCENES (the Sawyer scenes), 16384/4096/1024 worlds (issue 2)
 #                                                                                  T_PHYS (70)
 # GRAPH (e.g. WARP): the CUDA graph mode of every stage's Warp calls (env.warp_graph_mode;
@@ -78,13 +82,16 @@ for s in ${WARP_STAGES:-env train eval physics}; do
             --batches --groups-batch 683 ${GRAPH:+--graph-mode "$GRAPH"} --out "$RES/warp_groups${GRAPH:+_$GRAPH}" \
             --scenes Jaco_Lift Jaco_Door Jaco_Wipe IIWA_Lift IIWA_Door IIWA_Wipe Kinova3_Lift Kinova3_Door \
             Kinova3_Wipe Sawyer_Lift Sawyer_Door Sawyer_Wipe ;;
+    substep) stage substep "${T_SUBSTEP:-240}" $PY benchmarks/bench_substep.py \
+            --groups "${SUB_GROUPS:-osc:Sawyer_lift,IIWA_door,Jaco_wipe}" --batch "${SUB_BATCH:-683}" \
+            "${GENV[@]}" --out "$RES/bench_substep" ;;
     warm) set -- ${ENV_BATCH:-8196}
         timeout "${T_WARM:-400}" $PY benchmarks/warp_warm.py --batch ${WARM_BATCH:-$1} ${GRAPH:+--warp-graph-mode "$GRAPH"} \
             ${SUBSTEP:+--warp-substep "$SUBSTEP"} > "$RES/warm.log" 2>&1 &
         WARM_PID=$! WARM_T0=$SECONDS
         export XLA_PYTHON_CLIENT_MEM_FRACTION=${XLA_PYTHON_CLIENT_MEM_FRACTION:-0.6}
         echo "== warm: started in the background (pid $WARM_PID)" ;;
-    *) echo "warp_suite: unknown stage $s; valid: warm env envnone train eval groups physics" >&2; exit 2 ;;
+    *) echo "warp_suite: unknown stage $s; valid: warm env envnone train eval groups substep physics" >&2; exit 2 ;;
     esac
 done
 if [ -n "${WARM_PID:-}" ]; then

@@ -1,0 +1,156 @@
+"""Where an env step's time goes beyond the physics: one group at a time, four programs.
+
+    python benchmarks/bench_substep.py [--groups osc:Sawyer_lift,IIWA_door,Jaco_wipe] [--batch 683]
+        [--impl warp] [--steps 5] [--repeats 5] [--out results/bench_substep]
+
+Per group of `batch` worlds (multi_osc's 8196 worlds are 12 groups of 683), each program a
+jitted scan of `steps` control steps of 25 substeps from the env's resets, timed as the median
+of `repeats` calls after a warm-up:
+  step         mjx.step x 25 with a fixed random ctrl: bench_env's pure-physics bound;
+  split        impl warp: warp_physics.split_step's step1 then step2 x 25, ctrl unchanged: the
+               physics in the env's two calls per substep, no controller;
+  control      controllers.control_step: the env's substeps, the controller included;
+  env          env.batch_step with fresh states given (no reset inside: as in training's
+               rollouts and bench_env's multi-env): controller, observations, reward, auto-reset.
+The differences split the env's time per control step into physics (step), the second call of
+the split (split - step), the controller (control - split, or control - step), and the rest of
+the env step (env - control); env / step is the group's env/physics ratio (issue 3's target 0.8).
+Prints a table (ms per control step) and writes <out>.json.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import pathlib
+import time
+
+import jax
+import jax.numpy as jnp
+from mujoco import mjx
+
+from manimorph_jax import controllers as ctl
+from manimorph_jax import env as env_lib
+from manimorph_jax import multi_env as menv
+from manimorph_jax import warp_physics, xla_env
+from manimorph_jax.layout import A_SLOT, N_MAX
+
+RESULTS = pathlib.Path(__file__).resolve().parent / "results"
+
+
+def group_programs(e: env_lib.Env, batch: int, steps: int, key) -> tuple[dict, dict]:
+    """The four programs of one group (lowered) and their inputs."""
+    eb = e.for_batch(batch)
+    m, spec, cfg = eb.mjx_model, eb.arm, eb.cfg
+    warp = cfg.impl == "warp"
+    k0, k1, k2 = jax.random.split(key, 3)
+    state = env_lib.batch_reset(e, k0, batch)
+    actions = jax.random.uniform(k1, (steps, batch, N_MAX, A_SLOT), minval=-1.0, maxval=1.0)
+    lo, hi = m.actuator_ctrlrange[:, 0], m.actuator_ctrlrange[:, 1]
+    ctrl = jax.random.uniform(k2, state.data.ctrl.shape, minval=lo, maxval=hi)
+    n = cfg.n_substeps
+    step_fn = mjx.step if warp else ctl.step_fn(cfg.stage_barriers, ls_loop=cfg.ls_loop,
+                                                newton_loop=cfg.newton_loop)
+
+    def physics(d, u, one):
+        def body(d, _):
+            return jax.vmap(lambda x, c: jax.lax.fori_loop(0, n, lambda i, y: one(y.replace(ctrl=c)), x))(d, u), None
+        return jax.lax.scan(body, d, None, length=steps)[0]
+
+    progs = {"step": lambda d, u: physics(d, u, lambda y: step_fn(m, y))}
+    if warp:
+        step1, step2 = warp_physics.split_step()
+        progs["split"] = lambda d, u: physics(d, u, lambda y: step2(m, step1(m, y)))
+
+    def control(s, acts):
+        def one(d, cs, a, mw):  # each world's model and the substep, as Env.step takes them
+            arm_a, grip_a = eb.split_action(a)
+            m_free = eb.free_model if warp and cfg.warp_substep == "forward" else None
+            if m_free is not None and mw:
+                m_free = m_free.replace(**mw)
+            return ctl.control_step(cfg.control, eb.model(mw), spec, d, cs, arm_a, grip_a, n,
+                                    cfg.stage_barriers, cfg.ls_loop, cfg.newton_loop, m_free, warp)
+
+        def body(carry, a):
+            return jax.vmap(one)(carry[0], carry[1], a, s.info["model"]), None
+        return jax.lax.scan(body, (s.data, s.info["ctrl"]), acts)[0]
+
+    def env_steps(s, acts):
+        def body(s, a):
+            return env_lib.batch_step(e, s, a, s), None  # fresh = s: no reset computed inside
+        return jax.lax.scan(body, s, acts)[0]
+
+    lowered = {name: jax.jit(f).lower(state.data, ctrl) for name, f in progs.items()}
+    lowered["control"] = jax.jit(control).lower(state, actions)
+    lowered["env"] = jax.jit(env_steps).lower(state, actions)
+    inputs = {name: (state.data, ctrl) for name in progs}
+    inputs["control"] = inputs["env"] = (state, actions)
+    return lowered, inputs
+
+
+def main(argv: list[str] | None = None) -> int:
+    from manimorph_jax.config import WARP_GRAPH_MODES, WARP_SUBSTEPS
+
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--groups", default="osc:Sawyer_lift,IIWA_door,Jaco_wipe",
+                   help="a group set or <control>:<Robot>_<task>,... (multi_env.groups_for)")
+    p.add_argument("--batch", type=int, default=683, help="worlds per group")
+    p.add_argument("--impl", choices=("jax", "warp"), default="warp")
+    p.add_argument("--steps", type=int, default=5, help="control steps per timed call")
+    p.add_argument("--repeats", type=int, default=5)
+    p.add_argument("--warp-graph-mode", default=None, choices=WARP_GRAPH_MODES)
+    p.add_argument("--warp-substep", default="split", choices=WARP_SUBSTEPS)
+    p.add_argument("--out", default=str(RESULTS / "bench_substep"), help="output path without suffix")
+    args = p.parse_args(argv)
+    if args.batch < 1 or args.steps < 1 or args.repeats < 1:
+        p.error("--batch, --steps and --repeats must be >= 1")
+    try:
+        specs = menv.groups_for(args.groups, 10**6)  # the groups only: --batch is per group
+    except ValueError as e:
+        p.error(str(e))
+    key = jax.random.PRNGKey(0)
+    rows, res = [], {"device": str(jax.devices()[0].device_kind), "impl": args.impl,
+                     "batch": args.batch, "steps": args.steps, "groups": {}}
+    for gs in specs:
+        name = f"{gs.robot}_{gs.task}"
+        cfg = env_lib.EnvConfig(control=gs.control, impl=args.impl,
+                                warp_graph_mode=args.warp_graph_mode, warp_substep=args.warp_substep)
+        e = env_lib.make_env(gs.robot, gs.task, cfg)
+        t = time.perf_counter()
+        lowered, inputs = group_programs(e, args.batch, args.steps, key)
+        t_lower = time.perf_counter() - t
+        compiled, compile_s, wall = xla_env.compile_all(lowered)
+        print(f"{name}: lowered in {t_lower:.1f} s, compiled in {wall:.1f} s", flush=True)
+        ms = {}
+        for prog, fn in compiled.items():
+            jax.block_until_ready(fn(*inputs[prog]))  # warm-up (Warp's graphs captured here)
+            ts = []
+            for _ in range(args.repeats):
+                t = time.perf_counter()
+                jax.block_until_ready(fn(*inputs[prog]))
+                ts.append(time.perf_counter() - t)
+            ms[prog] = sorted(ts)[len(ts) // 2] / args.steps * 1e3
+        base = ms.get("split", ms["step"])
+        derived = {"second_call_ms": ms["split"] - ms["step"] if "split" in ms else None,
+                   "controller_ms": ms["control"] - base, "env_rest_ms": ms["env"] - ms["control"],
+                   "ratio_env_over_step": ms["step"] / ms["env"]}
+        res["groups"][name] = {"ms_per_control_step": ms, **derived, "compile_s": compile_s}
+        rows.append((name, ms, derived))
+        print(f"{name}: " + ", ".join(f"{k} {v:.2f} ms" for k, v in ms.items())
+              + f"; env/physics {derived['ratio_env_over_step']:.3f}", flush=True)
+    head = ["group", "step", "split", "control", "env", "2nd call", "controller", "env rest", "ratio"]
+    print("| " + " | ".join(head) + " |\n|" + "---|" * len(head))
+    for name, ms, d in rows:
+        f = lambda v: "-" if v is None else f"{v:.2f}"  # noqa: E731
+        print(f"| {name} | {f(ms['step'])} | {f(ms.get('split'))} | {f(ms['control'])} | "
+              f"{f(ms['env'])} | {f(d['second_call_ms'])} | {f(d['controller_ms'])} | "
+              f"{f(d['env_rest_ms'])} | {d['ratio_env_over_step']:.3f} |")
+    out = pathlib.Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.with_suffix(".json").write_text(json.dumps(res, indent=1, default=float))
+    print(f"wrote {out.with_suffix('.json')}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
