@@ -17,7 +17,10 @@
 #                                           sends Warp's kernel cache back as
 #                                           $OUT/kernel_cache.tar.xz (copy it over
 #                                           benchmarks/cache/warp_kernels_sm90.tar.xz and commit
-#                                           it, or to .warp/ and carry it: run/exec unpack both)
+#                                           it, or to .warp/ and carry it: run/exec unpack both),
+#                                           and JAX's compile cache as $OUT/xla_cache.tar.xz
+#                                           (carry it as .warp/xla_cache.tar.xz to the next
+#                                           machine of the same card: exec unpacks it)
 #   bash benchmarks/device_warp.sh run      device call 2 on the same warm machine (carry
 #                                           .warp/part_b and .warp/slim.tar.xz; .whl's wheels
 #                                           installed by an earlier device_run.sh call): unpacks
@@ -90,10 +93,26 @@ run|exec)
     fi
     if [ "$1" = exec ]; then
         shift
+        # JAX's persistent compile cache (warp_suite's default dir): one packed by an earlier
+        # call on the same kind of card and carried as .warp/xla_cache.tar.xz is unpacked first
+        # (its entries are keyed by the card, jax and the program: other cards' never match).
+        export JAX_COMPILATION_CACHE_DIR=${JAX_COMPILATION_CACHE_DIR:-/tmp/xla_warp}
+        if [ -f .warp/xla_cache.tar.xz ] && [ ! -f /tmp/warpstash/.xla ]; then
+            mkdir -p "$JAX_COMPILATION_CACHE_DIR" && xz -dc .warp/xla_cache.tar.xz | tar -C "$JAX_COMPILATION_CACHE_DIR" -xf - \
+                && touch /tmp/warpstash/.xla && echo "device_warp: XLA cache unpacked ($(ls "$JAX_COMPILATION_CACHE_DIR" | wc -l) entries)"
+        fi
         # RES and PYTHONPATH set: e.g. exec bash benchmarks/warp_suite.sh
         export RES
         "$@"
         rc=$?
+        # The XLA cache for the next machine of this card, where it comes back whole (16 MiB a
+        # file) and could travel beside .warp/part_b (about 10 MB are left of the 64 MiB there).
+        if [ -d "$JAX_COMPILATION_CACHE_DIR" ]; then
+            tar -C "$JAX_COMPILATION_CACHE_DIR" -cf - . | xz -6 -T8 > "${OUT:-/tmp/out}/xla_cache.tar.xz"
+            sz=$(stat -c %s "${OUT:-/tmp/out}/xla_cache.tar.xz")
+            echo "device_warp: XLA cache $(ls "$JAX_COMPILATION_CACHE_DIR" | wc -l) entries, $((sz / 1000000)) MB packed"
+            [ "$sz" -gt 16000000 ] && rm -f "${OUT:-/tmp/out}/xla_cache.tar.xz" && echo "device_warp: too large to come back; not sent"
+        fi
         # The kernel cache for the next machine: all of ~/.cache/warp, the unpacked caches and
         # what this call compiled (copy it over benchmarks/cache/warp_kernels_sm90.tar.xz and
         # commit it, or to .warp/kernel_cache.tar.xz and carry it beside .warp/part_b).
