@@ -370,13 +370,21 @@ def main(argv=None) -> int:
     compiled, compile_s, compile_wall = xla_env.compile_all(lowered)
     print(f"compiled in {compile_wall:.1f} s: " + ", ".join(f"{n} {v:.1f} s" for n, v in compile_s.items()),
           flush=True)
+    # A line after each phase: a run cut at its time limit still tells how far it got (the first
+    # calls under impl warp also compile Warp's kernels and capture its graphs).
+    t = time.perf_counter()
     state = _block(compiled["reset"](keys["k0"]))
+    print(f"reset ran in {time.perf_counter() - t:.1f} s", flush=True)
     env_res, datas = None, tuple(g.data for g in state.groups)
     if not args.physics_only:
+        t = time.perf_counter()
         state, _ = _block(compiled["env"](state, keys["k1"]))  # warm-up
+        print(f"env warm-up rollout ran in {time.perf_counter() - t:.1f} s", flush=True)
         t = time.perf_counter()
         state, r = _block(compiled["env"](state, keys["k2"]))
         dt_env = time.perf_counter() - t
+        print(f"env timed rollout: {args.steps} steps in {dt_env:.2f} s, "
+              f"{me.batch * args.steps / dt_env:,.0f} env steps/s", flush=True)
         env_res = {"compile_reset_s": compile_s["reset"], "compile_env_rollout_s": compile_s["env"],
                    "compile_wall_s": compile_wall, "lower_s": t_lower,
                    "env_steps_per_s": me.batch * args.steps / dt_env, "rollout_s": dt_env,
@@ -384,10 +392,14 @@ def main(argv=None) -> int:
         datas = tuple(g.data for g in state.groups)
     else:  # two warm-ups from the resets, as in worker mode (time_rollouts)
         datas = _block(compiled["physics"](datas, keys["k2"]))
+    t = time.perf_counter()
     datas = _block(compiled["physics"](datas, keys["k1"]))  # warm-up
+    print(f"physics warm-up rollout ran in {time.perf_counter() - t:.1f} s", flush=True)
     t = time.perf_counter()
     _block(compiled["physics"](datas, keys["k2"]))
     dt_phys = time.perf_counter() - t
+    print(f"physics timed rollout: {args.steps} steps in {dt_phys:.2f} s, "
+          f"{me.batch * args.steps / dt_phys:,.0f} env steps/s", flush=True)
     phys = {"compile_rollout_s": compile_s["physics"], "compile_reset_s": compile_s["reset"],
             "compile_wall_s": compile_wall, "lower_s": t_lower,
             "physics_steps_per_s": me.batch * args.steps / dt_phys, "rollout_s": dt_phys}
