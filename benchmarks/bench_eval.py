@@ -53,11 +53,14 @@ def bench(cfg, episodes: int, max_worlds: int, repeats: int, ckpt: str | None) -
     t0 = time.perf_counter()
     jax.block_until_ready(ev.rollout(p, jax.random.PRNGKey(0)))
     t_first = time.perf_counter() - t0 + t_compile
+    print(f"first call ran in {time.perf_counter() - t0:.1f} s after the {t_compile:.1f} s compile",
+          flush=True)  # under impl warp this call also compiles Warp's kernels
     times = []
     for r in range(repeats):
         t0 = time.perf_counter()
         rows, _ = evaluate.evaluate_policy(ev.rollout, p, jax.random.PRNGKey(100 + r), ev.slices, episodes)
         times.append(time.perf_counter() - t0)
+        print(f"evaluation {r + 1}/{repeats}: {episodes} episodes per group in {times[-1]:.1f} s", flush=True)
     t_eval = min(times)
     n_groups = len(cfg.env.groups)
     rounds = -(-episodes // worlds)
