@@ -30,7 +30,8 @@
 #   physics  bench_warp.py on PHYS_SCENES (the Sawyer scenes), 16384/4096/1024 worlds (issue 2)
 #                                                                                  T_PHYS (70)
 # GRAPH (e.g. WARP): the CUDA graph mode of every stage's Warp calls (env.warp_graph_mode;
-# default warp_physics.GRAPH_MODE).
+# default warp_physics.GRAPH_MODE). GRAPH and SUBSTEP, when set, suffix the env and substep
+# stages' logs and results (env_WARP.log), so runs under several modes share one RES.
 # SUBSTEP (split or forward): the envs' Warp substep in env, train and eval (env.warp_substep;
 # default split).
 # Results in $RES (device_warp.sh sets it to $OUT/res): <stage>.log and each script's json/md.
@@ -61,7 +62,7 @@ for s in ${WARP_STAGES:-env train eval physics}; do
     case $s in
     env) set -- ${ENV_BATCH:-8196}
         for b in "$@"; do  # several batches: a log and json per batch (env_b<batch>)
-            tag=$([ $# -gt 1 ] && echo "_b$b")
+            tag=$([ $# -gt 1 ] && echo "_b$b")${GRAPH:+_$GRAPH}${SUBSTEP:+_$SUBSTEP}
             stage "env$tag" "${T_ENV:-170}" $PY benchmarks/bench_env.py --impl warp --workers 0 \
                 --batch "$b" --steps "${ENV_STEPS:-20}" --control osc "${GENV[@]}" --out "$RES/bench_env_warp$tag"
         done ;;
@@ -82,9 +83,10 @@ for s in ${WARP_STAGES:-env train eval physics}; do
             --batches --groups-batch 683 ${GRAPH:+--graph-mode "$GRAPH"} --out "$RES/warp_groups${GRAPH:+_$GRAPH}" \
             --scenes Jaco_Lift Jaco_Door Jaco_Wipe IIWA_Lift IIWA_Door IIWA_Wipe Kinova3_Lift Kinova3_Door \
             Kinova3_Wipe Sawyer_Lift Sawyer_Door Sawyer_Wipe ;;
-    substep) stage substep "${T_SUBSTEP:-240}" $PY benchmarks/bench_substep.py \
+    substep) tag=${GRAPH:+_$GRAPH}${SUBSTEP:+_$SUBSTEP}
+        stage "substep$tag" "${T_SUBSTEP:-240}" $PY benchmarks/bench_substep.py \
             --groups "${SUB_GROUPS:-osc:Sawyer_lift,IIWA_door,Jaco_wipe}" --batch "${SUB_BATCH:-683}" \
-            "${GENV[@]}" --out "$RES/bench_substep" ;;
+            "${GENV[@]}" --out "$RES/bench_substep$tag" ;;
     warm) set -- ${ENV_BATCH:-8196}
         timeout "${T_WARM:-400}" $PY benchmarks/warp_warm.py --batch ${WARM_BATCH:-$1} ${GRAPH:+--warp-graph-mode "$GRAPH"} \
             ${SUBSTEP:+--warp-substep "$SUBSTEP"} > "$RES/warm.log" 2>&1 &
