@@ -1,6 +1,7 @@
 """Compile MuJoCo Warp's kernels for every group of a multi-env, one process per group, in parallel.
 
-    python benchmarks/warp_warm.py --groups multi_osc --batch 8196 [12000 ...] [--jobs 12] [--warp-graph-mode M]
+    python benchmarks/warp_warm.py --groups multi_osc --batch 8196 [12000 ...] [--jobs 12]
+        [--warp-graph-mode M] [--warp-substep split|forward]
 
 Warp compiles a kernel module the first time it is launched, one module after another: inside a
 multi-env's first call, the 12 groups' kernels (each scene has its own: its sizes are compiled
@@ -8,12 +9,12 @@ in) compile one group after another, a CCD kernel alone 27-40 s on an H100 and 8
 H200 (sessions 27-28). This script starts one process per group that builds that group's env
 with the same config at the same batch and runs its reset, one env step and one mjx.step, so
 every kernel that group's programs launch is compiled into Warp's kernel cache (~/.cache/warp),
-the groups side by side. The kernels depend on a group's batch too (the model fields the envs
-hold per world are a kernel's compiled-in sizes: on this CPU, Sawyer Lift and IIWA Door warmed at
-2 worlds each left one module to compile at 4 each, none at 2), so give every total batch the
-next commands use (bench_env's and training's 8196, the evaluation's 12 x 1000). Run it before, or beside, the command that needs the kernels (e.g.
-warp_suite's `warm` stage: in the background while the env's XLA programs compile); that command
-then finds them cached. The children take no preallocated GPU memory
+the groups side by side. The kernels depend on a group's batch too (on this CPU, Sawyer Lift and
+IIWA Door warmed at 2 worlds each left bench_env one module to compile at 4 worlds each, none at
+2), so give every total batch the next commands use (bench_env's and training's 8196, the
+evaluation's 12 x 1000). Run it before, or beside, the command that needs the kernels (e.g.
+warp_suite's `warm` stage: in the background while the env's XLA programs compile); that
+command then finds them cached. The children take no preallocated GPU memory
 (XLA_PYTHON_CLIENT_PREALLOCATE=false).
 
 On a CPU it compiles the CPU kernels the same way (the check that a warmed cache leaves nothing
