@@ -4,8 +4,8 @@
 #
 #   bash benchmarks/device_warp.sh pack     here: download warp-lang 1.20.1 + mujoco-warp 4.0.0
 #                                           (no deps: the GPU image has absl-py and etils), pack
-#                                           them into .warp/ (git-ignored): part_a (34 MB),
-#                                           part_b (the rest of warp.so.xz) and slim.tar.xz (the
+#                                           them into .warp/ (git-ignored): part_a (30 MB),
+#                                           part_b (the rest of warp.so.xz, 48 MB) and slim.tar.xz (the
 #                                           two packages without warp.so, warp-clang.so (CPU
 #                                           kernels only), examples and tests)
 #   bash benchmarks/device_warp.sh stash    device call 1 (carry .warp/part_a, e.g. beside .whl):
@@ -43,8 +43,11 @@ pack)
     mkdir -p .warp
     grep -qx '/.warp/' .git/info/exclude 2>/dev/null || echo /.warp/ >> .git/info/exclude
     xz -9e -T2 -c "$tmp/site/warp/bin/warp.so" > "$tmp/warp.so.xz"
-    head -c 34000000 "$tmp/warp.so.xz" > .warp/part_a
-    tail -c +34000001 "$tmp/warp.so.xz" > .warp/part_b
+    # The split evens the two calls' loads under the 64 MiB a call carries with the tracked tree
+    # (9.3 MB in session 28, the committed kernel cache in it): stash carries part_a and .whl
+    # (21 MB), exec part_b and slim.tar.xz (3.3 MB); 57-58 MiB each.
+    head -c 30000000 "$tmp/warp.so.xz" > .warp/part_a
+    tail -c +30000001 "$tmp/warp.so.xz" > .warp/part_b
     rm -rf "$tmp/site/warp/bin/warp.so" "$tmp/site/warp/bin/warp-clang.so" "$tmp/site/warp/examples" \
         "$tmp/site/warp/tests" "$tmp/site/bin"
     tar -C "$tmp/site" -cf - . | xz -9 -T2 > .warp/slim.tar.xz
@@ -106,7 +109,7 @@ run|exec)
         "$@"
         rc=$?
         # The XLA cache for the next machine of this card, where it comes back whole (16 MiB a
-        # file) and could travel beside .warp/part_b (about 10 MB are left of the 64 MiB there).
+        # file) and could travel beside .warp/part_b where it fits (about 6 MiB are left of the 64 MiB).
         if [ -d "$JAX_COMPILATION_CACHE_DIR" ]; then
             tar -C "$JAX_COMPILATION_CACHE_DIR" -cf - . | xz -6 -T8 > "${OUT:-/tmp/out}/xla_cache.tar.xz"
             sz=$(stat -c %s "${OUT:-/tmp/out}/xla_cache.tar.xz")
