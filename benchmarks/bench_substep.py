@@ -23,17 +23,19 @@ from __future__ import annotations
 import argparse
 import json
 import pathlib
+import sys
 import time
 
 import jax
-import jax.numpy as jnp
-from mujoco import mjx
 
 from manimorph_jax import controllers as ctl
 from manimorph_jax import env as env_lib
 from manimorph_jax import multi_env as menv
 from manimorph_jax import warp_physics, xla_env
 from manimorph_jax.layout import A_SLOT, N_MAX
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+from bench_env import physics_step_fn  # noqa: E402  (the env benchmark's pure-physics step)
 
 RESULTS = pathlib.Path(__file__).resolve().parent / "results"
 
@@ -49,13 +51,12 @@ def group_programs(e: env_lib.Env, batch: int, steps: int, key) -> tuple[dict, d
     lo, hi = m.actuator_ctrlrange[:, 0], m.actuator_ctrlrange[:, 1]
     ctrl = jax.random.uniform(k2, state.data.ctrl.shape, minval=lo, maxval=hi)
     n = cfg.n_substeps
-    step_fn = mjx.step if warp else ctl.step_fn(cfg.stage_barriers, ls_loop=cfg.ls_loop,
-                                                newton_loop=cfg.newton_loop)
+    step_fn = physics_step_fn(cfg)
 
     def physics(d, u, one):
-        def body(d, _):
-            return jax.vmap(lambda x, c: jax.lax.fori_loop(0, n, lambda i, y: one(y.replace(ctrl=c)), x))(d, u), None
-        return jax.lax.scan(body, d, None, length=steps)[0]
+        def substeps(x, c):  # one world's control step: n substeps at a fixed ctrl
+            return jax.lax.fori_loop(0, n, lambda i, y: one(y.replace(ctrl=c)), x)
+        return jax.lax.scan(lambda d, _: (jax.vmap(substeps)(d, u), None), d, None, length=steps)[0]
 
     progs = {"step": lambda d, u: physics(d, u, lambda y: step_fn(m, y))}
     if warp:
@@ -63,12 +64,10 @@ def group_programs(e: env_lib.Env, batch: int, steps: int, key) -> tuple[dict, d
         progs["split"] = lambda d, u: physics(d, u, lambda y: step2(m, step1(m, y)))
 
     def control(s, acts):
-        def one(d, cs, a, mw):  # each world's model and the substep, as Env.step takes them
+        def one(d, cs, a, mw):  # each world's models, as Env.step takes them
             arm_a, grip_a = eb.split_action(a)
-            m_free = eb.free_model if warp and cfg.warp_substep == "forward" else None
-            if m_free is not None and mw:
-                m_free = m_free.replace(**mw)
-            return ctl.control_step(cfg.control, eb.model(mw), spec, d, cs, arm_a, grip_a, n,
+            mw, m_free = eb.substep_models(mw)
+            return ctl.control_step(cfg.control, mw, spec, d, cs, arm_a, grip_a, n,
                                     cfg.stage_barriers, cfg.ls_loop, cfg.newton_loop, m_free, warp)
 
         def body(carry, a):

@@ -325,6 +325,16 @@ class Env:
         """The world's mjx.Model: the scene's with its randomised fields (State.info["model"])."""
         return self.mjx_model.replace(**fields) if fields else self.mjx_model
 
+    def substep_models(self, fields: dict[str, jax.Array]):
+        """(m, m_free) of a world's substeps: its model (`model`) and, under impl warp with the
+        "forward" substep, the controller's constraint-free model with the same fields (else
+        None: controllers.control_step's other substeps)."""
+        m_free = (self.free_model if self.cfg.impl == "warp" and self.cfg.warp_substep == "forward"
+                  else None)
+        if m_free is not None and fields:
+            m_free = m_free.replace(**fields)
+        return self.model(fields), m_free
+
     def sample_model(self, key: jax.Array) -> dict[str, jax.Array]:
         """The task's model sampler for one world: field name -> array ({} when not randomised)."""
         if not self.model_fields:
@@ -435,12 +445,8 @@ class Env:
         Returns:
           The next State (after an auto-reset where done | truncation).
         """
-        m = self.model(state.info["model"])
         warp = self.cfg.impl == "warp"
-        # impl warp, substep "forward": the controller's constraint-free model
-        m_free = self.free_model if warp and self.cfg.warp_substep == "forward" else None
-        if m_free is not None and state.info["model"]:
-            m_free = m_free.replace(**state.info["model"])
+        m, m_free = self.substep_models(state.info["model"])
         arm_a, grip_a = self.split_action(jnp.asarray(action, state.data.qpos.dtype))
         d, cs = ctl.control_step(self.cfg.control, m, self.arm, state.data, state.info["ctrl"],
                                  arm_a, grip_a, self.cfg.n_substeps, self.cfg.stage_barriers,
