@@ -7,7 +7,10 @@ Measures, on whatever device JAX uses:
   - compile time of the jitted env rollout (a scan of multi-env steps, the step compiled once)
     and of the pure-physics rollout, compiled at once in threads;
   - env steps/s: a jitted lax.scan of `steps` multi-env steps (random actions drawn inside jit,
-    auto-resets included), batch B over all groups;
+    auto-resets included), batch B over all groups; the worlds that end reset inside the step
+    (Env.step computes a reset for every world at every step), or with `--reset-pool` from one
+    reset of every world drawn at the start of each rollout, inside the timed program, as the
+    trainer's rollouts take theirs (PPOConfig.reset_pool, its default);
   - physics steps/s: the same scenes and per-group batches, `substeps` x mjx.step per control
     step with a random ctrl, no controller/obs/reward/reset: the bound for the env;
   - ratio env / physics (target >= 0.8).
@@ -54,10 +57,11 @@ def _block(x):
 
 
 def env_programs(me: menv.MultiEnv, steps: int, substeps: int, key,
-                 physics_only: bool = False) -> tuple[dict, dict]:
+                 physics_only: bool = False, reset_pool: bool = False) -> tuple[dict, dict]:
     """Lowered programs (abstract shapes only) and their inputs:
       reset(key) -> state;
-      env(state, key): a scan of `steps` multi-env steps, random actions drawn inside jit;
+      env(state, key): a scan of `steps` multi-env steps, random actions drawn inside jit
+        (reset_pool: the worlds that end start from `me.reset` of a key drawn at its start);
       physics(datas, key): the same groups' scenes and batches, `substeps` x mjx.step per control
         step with a random ctrl, no controller/obs/reward/reset: the bound for the env.
     """
@@ -66,9 +70,12 @@ def env_programs(me: menv.MultiEnv, steps: int, substeps: int, key,
     step = physics_step_fn(cfg0)
 
     def env_rollout(state, key):
+        key, k_pool = jax.random.split(key)
+        fresh = me.reset(k_pool) if reset_pool else None
+
         def body(s, k):
             a = jax.random.uniform(k, (me.batch, N_MAX, A_SLOT), minval=-1.0, maxval=1.0)
-            s = me.step(s, a)
+            s = me.step(s, a, fresh)
             return s, s.reward.mean()
         return jax.lax.scan(body, state, jax.random.split(key, steps))
 
@@ -114,10 +121,11 @@ def group_programs(group: str, batch: int, steps: int, substeps: int, iterations
                    max_contact_points: int | None = env_lib.CONTACT_CAP,
                    tolerance: float | None = env_lib.SOLVER_TOLERANCE,
                    ls_loop: str = "scan", physics_only: bool = False,
-                   newton_loop: str = "while", impl: str = "jax") -> dict:
+                   newton_loop: str = "while", impl: str = "jax", reset_pool: bool = False) -> dict:
     """compile_procs builder: one group's programs ((name, group) keys, abstract arguments):
       reset(key) -> raw group state;
-      env(raw, key) -> (raw, mean rewards): `steps` env steps, random actions drawn inside;
+      env(raw, key) -> (raw, mean rewards): `steps` env steps, random actions drawn inside
+        (reset_pool: resets from one drawn at its start, as env_programs);
       physics(data, key) -> data: the scene alone, `substeps` x mjx.step per control step;
     physics_only: no env program."""
     cfg = env_lib.EnvConfig(control=group.split(":")[0], n_substeps=substeps,
@@ -131,9 +139,12 @@ def group_programs(group: str, batch: int, steps: int, substeps: int, iterations
     step = physics_step_fn(cfg)
 
     def env_rollout(state, key):
+        key, k_pool = jax.random.split(key)
+        fresh = me.reset_group(0, k_pool) if reset_pool else None
+
         def body(s, k):
             a = jax.random.uniform(k, (g.batch, N_MAX, A_SLOT), minval=-1.0, maxval=1.0)
-            s = env_lib.batch_step(g.env, s, a)
+            s = env_lib.batch_step(g.env, s, a, fresh)
             return s, s.reward.mean()
         return jax.lax.scan(body, state, jax.random.split(key, steps))
 
@@ -170,7 +181,7 @@ def run_in_workers(args, groups: str) -> dict:
              "seed": args.seed, "stage_barriers": args.stage_barriers,
              "max_contact_points": args.max_contact_points, "tolerance": args.tolerance,
              "ls_loop": args.ls_loop, "physics_only": args.physics_only,
-             "newton_loop": args.newton_loop, "impl": args.impl}
+             "newton_loop": args.newton_loop, "impl": args.impl, "reset_pool": args.reset_pool}
             for n, s in zip(names, specs)]
     print(f"tracing {len(jobs)} groups in {args.workers} processes, compiling here", flush=True)
     k0, k1, k2 = jax.random.split(jax.random.PRNGKey(args.seed), 3)
@@ -319,6 +330,10 @@ def main(argv=None) -> int:
     p.add_argument("--warp-substep", choices=WARP_SUBSTEPS, default="split",
                    help="impl warp: the substep (EnvConfig.warp_substep: step1 / controller / "
                         "step2, or a constraint-free forward and a whole step)")
+    p.add_argument("--reset-pool", action="store_true",
+                   help="the env rollout's worlds that end reset from one reset of every world "
+                        "drawn at the rollout's start (timed), as the trainer's rollouts "
+                        "(PPOConfig.reset_pool), instead of a reset computed inside every step")
     p.add_argument("--out", default=str(RESULTS / "bench_env"), help="output path without suffix")
     p.add_argument("--workers", type=int, default=None,
                    help="trace each group in its own process, this many at once, and run the "
@@ -364,7 +379,8 @@ def main(argv=None) -> int:
     t_build = time.perf_counter() - t
     key = jax.random.PRNGKey(args.seed)
     t = time.perf_counter()
-    lowered, keys = env_programs(me, args.steps, args.substeps, key, args.physics_only)
+    lowered, keys = env_programs(me, args.steps, args.substeps, key, args.physics_only,
+                                 args.reset_pool)
     t_lower = time.perf_counter() - t
     print(f"lowered {', '.join(lowered)} in {t_lower:.1f} s; compiling them at once", flush=True)
     compiled, compile_s, compile_wall = xla_env.compile_all(lowered)
@@ -412,7 +428,7 @@ def _report(args, groups, describe, batch, t_build, env_res, phys, extra) -> int
         "groups": describe, "group_set": groups, "batch": batch, "steps": args.steps,
         "substeps": args.substeps, "iterations": args.iterations,
         "ls_iterations": args.ls_iterations, "tolerance": args.tolerance, "ls_loop": args.ls_loop,
-        "newton_loop": args.newton_loop, "impl": args.impl,
+        "newton_loop": args.newton_loop, "impl": args.impl, "reset_pool": args.reset_pool,
         "warp_graph_mode": args.warp_graph_mode, "warp_substep": args.warp_substep,
         "stage_barriers": args.stage_barriers, "max_contact_points": args.max_contact_points, "device": f"{dev.platform}:{getattr(dev, 'device_kind', '')}",
         "machine": logging_utils.machine_id(),
@@ -431,7 +447,10 @@ def _report(args, groups, describe, batch, t_build, env_res, phys, extra) -> int
         ("groups / batch", f"{len(describe)} ({groups}) / {batch}"),
         ("programs", "physics rollout only (--physics-only)" if env_res is None else
          env_res.get("programs", "the multi-env as one program")),
-        ("physics implementation (env and physics)", f"MJX {args.impl}"),
+        ("physics implementation (env and physics)", f"MJX {args.impl}"
+         + (f", graph mode {args.warp_graph_mode or 'default'}" if args.impl == "warp" else "")),
+        ("env resets", "from a pool drawn per rollout (--reset-pool)" if args.reset_pool
+         else "inside every step"),
         ("stage barriers (env and physics)", str(args.stage_barriers)),
         ("contact cap per world", str(args.max_contact_points or "none")),
         *([("compile multi-env rollout (s)", f"{env_res['compile_env_rollout_s']:.1f}")]
@@ -481,6 +500,8 @@ def _report(args, groups, describe, batch, t_build, env_res, phys, extra) -> int
         + (" --stage-barriers" if args.stage_barriers else "")
         + (" --impl warp" if args.impl == "warp" else "")
         + (" --physics-only" if args.physics_only else "")
+        + (" --reset-pool" if args.reset_pool else "")
+        + (f" --warp-graph-mode {args.warp_graph_mode}" if args.warp_graph_mode else "")
         + f" --max-contact-points {args.max_contact_points or 'none'}"
         + "`\n\n" + "\n".join(md + groups_md) + "\n")
     return 0

@@ -11,10 +11,16 @@ of `repeats` calls after a warm-up:
                physics in the env's two calls per substep, no controller;
   control      controllers.control_step: the env's substeps, the controller included;
   env          env.batch_step with fresh states given (no reset inside: as in training's
-               rollouts and bench_env's multi-env): controller, observations, reward, auto-reset.
+               rollouts, whose resets come from a pool): controller, observations, reward,
+               auto-reset;
+  env_reset    env.batch_step computing its reset inside (fresh None: Env.step's reset of every
+               world at every step, as in bench_env's multi-env without --reset-pool);
+  reset        env.batch_reset of the group's worlds, once per call (ms per reset: a reset pool's
+               cost, once per rollout).
 The differences split the env's time per control step into physics (step), the second call of
-the split (split - step), the controller (control - split, or control - step), and the rest of
-the env step (env - control); env / step is the group's env/physics ratio (issue 3's target 0.8).
+the split (split - step), the controller (control - split, or control - step), the rest of
+the env step (env - control) and the in-step reset (env_reset - env); step / env is the
+group's env/physics ratio (issue 3's target 0.8), step / env_reset the same with in-step resets.
 Prints a table (ms per control step) and writes <out>.json.
 """
 
@@ -79,11 +85,19 @@ def group_programs(e: env_lib.Env, batch: int, steps: int, key) -> tuple[dict, d
             return env_lib.batch_step(e, s, a, s), None  # fresh = s: no reset computed inside
         return jax.lax.scan(body, s, acts)[0]
 
+    def env_reset_steps(s, acts):
+        def body(s, a):
+            return env_lib.batch_step(e, s, a), None  # a reset of every world computed inside
+        return jax.lax.scan(body, s, acts)[0]
+
     lowered = {name: jax.jit(f).lower(state.data, ctrl) for name, f in progs.items()}
     lowered["control"] = jax.jit(control).lower(state, actions)
     lowered["env"] = jax.jit(env_steps).lower(state, actions)
+    lowered["env_reset"] = jax.jit(env_reset_steps).lower(state, actions)
+    lowered["reset"] = jax.jit(lambda k: env_lib.batch_reset(e, k, batch)).lower(k0)
     inputs = {name: (state.data, ctrl) for name in progs}
-    inputs["control"] = inputs["env"] = (state, actions)
+    inputs["control"] = inputs["env"] = inputs["env_reset"] = (state, actions)
+    inputs["reset"] = (k0,)
     return lowered, inputs
 
 
@@ -128,22 +142,29 @@ def main(argv: list[str] | None = None) -> int:
                 t = time.perf_counter()
                 jax.block_until_ready(fn(*inputs[prog]))
                 ts.append(time.perf_counter() - t)
-            ms[prog] = sorted(ts)[len(ts) // 2] / args.steps * 1e3
+            # ms per control step; the reset program's per call
+            ms[prog] = sorted(ts)[len(ts) // 2] / (1 if prog == "reset" else args.steps) * 1e3
         base = ms.get("split", ms["step"])
         derived = {"second_call_ms": ms["split"] - ms["step"] if "split" in ms else None,
                    "controller_ms": ms["control"] - base, "env_rest_ms": ms["env"] - ms["control"],
-                   "ratio_env_over_step": ms["step"] / ms["env"]}
+                   "in_step_reset_ms": ms["env_reset"] - ms["env"],
+                   "ratio_env_over_step": ms["step"] / ms["env"],
+                   "ratio_env_reset_over_step": ms["step"] / ms["env_reset"]}
         res["groups"][name] = {"ms_per_control_step": ms, **derived, "compile_s": compile_s}
         rows.append((name, ms, derived))
         print(f"{name}: " + ", ".join(f"{k} {v:.2f} ms" for k, v in ms.items())
-              + f"; env/physics {derived['ratio_env_over_step']:.3f}", flush=True)
-    head = ["group", "step", "split", "control", "env", "2nd call", "controller", "env rest", "ratio"]
+              + f"; env/physics {derived['ratio_env_over_step']:.3f} "
+              f"({derived['ratio_env_reset_over_step']:.3f} with in-step resets)", flush=True)
+    head = ["group", "step", "split", "control", "env", "env_reset", "reset (per call)", "2nd call",
+            "controller", "env rest", "in-step reset", "ratio", "ratio, in-step resets"]
     print("| " + " | ".join(head) + " |\n|" + "---|" * len(head))
     for name, ms, d in rows:
         f = lambda v: "-" if v is None else f"{v:.2f}"  # noqa: E731
         print(f"| {name} | {f(ms['step'])} | {f(ms.get('split'))} | {f(ms['control'])} | "
-              f"{f(ms['env'])} | {f(d['second_call_ms'])} | {f(d['controller_ms'])} | "
-              f"{f(d['env_rest_ms'])} | {d['ratio_env_over_step']:.3f} |")
+              f"{f(ms['env'])} | {f(ms['env_reset'])} | {f(ms['reset'])} | "
+              f"{f(d['second_call_ms'])} | {f(d['controller_ms'])} | {f(d['env_rest_ms'])} | "
+              f"{f(d['in_step_reset_ms'])} | {d['ratio_env_over_step']:.3f} | "
+              f"{d['ratio_env_reset_over_step']:.3f} |")
     out = pathlib.Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.with_suffix(".json").write_text(json.dumps(res, indent=1, default=float))

@@ -2,7 +2,7 @@
 
     python benchmarks/bench_warp.py [--scenes Sawyer_Lift IIWA_Door Jaco_Wipe]
         [--batches 1024 4096 16384] [--steps 25] [--apis native jax] [--device cuda:0] [--out DIR]
-        [--groups-batch 683 [--groups-steps 20]] [--graph-mode WARP_STAGED]
+        [--groups-batch 683 [--groups-steps 20]] [--graph-mode WARP]
 
 The question it answers (issue 2): MJX's JAX backend tops out near 1M physics steps/s at 16384
 worlds on one H100 for these scenes (BENCHMARKS.md, "Pure physics"), half the 2M target. Does
@@ -324,7 +324,7 @@ def main(argv=None) -> int:
     p.add_argument("--graph-mode", default=None,
                    choices=["NONE", "JAX", "WARP", "WARP_STAGED", "WARP_STAGED_EX"],
                    help="jax api: the CUDA graph mode of MJX's Warp calls (default: MJX's, WARP on "
-                        "a GPU; the envs use warp_physics.GRAPH_MODE, WARP_STAGED)")
+                        "a GPU; the envs use warp_physics.GRAPH_MODE, WARP)")
     p.add_argument("--out", default="benchmarks/results/warp")
     args = p.parse_args(argv)
     global GRAPH_MODE

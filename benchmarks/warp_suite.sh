@@ -30,8 +30,10 @@
 #   physics  bench_warp.py on PHYS_SCENES (the Sawyer scenes), 16384/4096/1024 worlds (issue 2)
 #                                                                                  T_PHYS (70)
 # GRAPH (e.g. WARP): the CUDA graph mode of every stage's Warp calls (env.warp_graph_mode;
-# default warp_physics.GRAPH_MODE). GRAPH and SUBSTEP, when set, suffix the env and substep
-# stages' logs and results (env_WARP.log), so runs under several modes share one RES.
+# default warp_physics.GRAPH_MODE, WARP). GRAPH and SUBSTEP, when set, suffix the env, train, eval
+# and substep stages' logs and results (env_WARP.log), so runs under several modes share one RES.
+# POOL=1: the env stage's resets from a pool drawn per rollout, as the trainer's (bench_env
+# --reset-pool; suffix _pool).
 # SUBSTEP (split or forward): the envs' Warp substep in env, train and eval (env.warp_substep;
 # default split).
 # Results in $RES (device_warp.sh sets it to $OUT/res): <stage>.log and each script's json/md.
@@ -62,19 +64,22 @@ for s in ${WARP_STAGES:-env train eval physics}; do
     case $s in
     env) set -- ${ENV_BATCH:-8196}
         for b in "$@"; do  # several batches: a log and json per batch (env_b<batch>)
-            tag=$([ $# -gt 1 ] && echo "_b$b")${GRAPH:+_$GRAPH}${SUBSTEP:+_$SUBSTEP}
+            tag=$([ $# -gt 1 ] && echo "_b$b")${GRAPH:+_$GRAPH}${SUBSTEP:+_$SUBSTEP}${POOL:+_pool}
             stage "env$tag" "${T_ENV:-170}" $PY benchmarks/bench_env.py --impl warp --workers 0 \
-                --batch "$b" --steps "${ENV_STEPS:-20}" --control osc "${GENV[@]}" --out "$RES/bench_env_warp$tag"
+                --batch "$b" --steps "${ENV_STEPS:-20}" --control osc "${GENV[@]}" ${POOL:+--reset-pool} \
+                --out "$RES/bench_env_warp$tag"
         done ;;
     envnone) stage envnone "${T_ENV:-170}" $PY benchmarks/bench_env.py --impl warp --workers 0 \
             --batch "${ENV_BATCH:-8196}" --steps "${ENV_STEPS:-20}" --control osc --warp-graph-mode NONE \
             --out "$RES/bench_env_warp_nograph" ;;
-    train) stage train "${T_TRAIN:-200}" $PY benchmarks/bench_train.py --exp multi_osc \
-            --num-envs "${TRAIN_ENVS:-8196}" --iterations "${TRAIN_ITERS:-1}" --out "$RES/bench_train_warp" \
+    train) tag=${GRAPH:+_$GRAPH}${SUBSTEP:+_$SUBSTEP}
+        stage "train$tag" "${T_TRAIN:-200}" $PY benchmarks/bench_train.py --exp multi_osc \
+            --num-envs "${TRAIN_ENVS:-8196}" --iterations "${TRAIN_ITERS:-1}" --out "$RES/bench_train_warp$tag" \
             --env.impl warp "${GTRAIN[@]}" ;;
-    eval) stage eval "${T_EVAL:-150}" $PY benchmarks/bench_eval.py --exp multi_osc \
+    eval) tag=${GRAPH:+_$GRAPH}${SUBSTEP:+_$SUBSTEP}
+        stage "eval$tag" "${T_EVAL:-150}" $PY benchmarks/bench_eval.py --exp multi_osc \
             --episodes "${EVAL_EPISODES:-1000}" --episode-length "${EVAL_LENGTH:-100}" \
-            --out "$RES/bench_eval_warp" --env.impl warp "${GTRAIN[@]}" ;;
+            --out "$RES/bench_eval_warp$tag" --env.impl warp "${GTRAIN[@]}" ;;
     physics) XLA_PYTHON_CLIENT_MEM_FRACTION=${XLA_PYTHON_CLIENT_MEM_FRACTION:-0.5} \
             stage physics "${T_PHYS:-70}" $PY benchmarks/bench_warp.py \
             --scenes ${PHYS_SCENES:-Sawyer_Lift Sawyer_Door Sawyer_Wipe} --batches 16384 4096 1024 --out "$RES/warp_phys" ;;

@@ -15,7 +15,9 @@ IIWA Door warmed at 2 worlds each left bench_env one module to compile at 4 worl
 evaluation's 12 x 1000). Run it before, or beside, the command that needs the kernels (e.g.
 warp_suite's `warm` stage: in the background while the env's XLA programs compile); that
 command then finds them cached. The children take no preallocated GPU memory
-(XLA_PYTHON_CLIENT_PREALLOCATE=false).
+(XLA_PYTHON_CLIENT_PREALLOCATE=false). A child that runs out of GPU memory beside the others
+(session 29, H100: 8 of 12 groups at 8192 worlds each, beside bench_env) runs again after them,
+one at a time.
 
 On a CPU it compiles the CPU kernels the same way (the check that a warmed cache leaves nothing
 to compile: benchmarks/results/cpu_s28/warp_warm.sh and its .log).
@@ -53,6 +55,11 @@ def _child(args) -> int:
     return 0
 
 
+def _out_of_memory(output: str) -> bool:
+    """Whether a child's output says the GPU ran out of memory (Warp's or XLA's words)."""
+    return any(w in output for w in ("out of memory", "Failed to allocate", "RESOURCE_EXHAUSTED"))
+
+
 def main(argv: list[str] | None = None) -> int:
     from manimorph_jax.config import WARP_GRAPH_MODES, WARP_SUBSTEPS
 
@@ -75,36 +82,44 @@ def main(argv: list[str] | None = None) -> int:
         specs = [s for b in args.batch for s in menv.groups_for(args.groups, b)]
     except ValueError as e:
         p.error(str(e))
-    jobs = args.jobs or min(len(specs), os.cpu_count() or 1)
+    jobs = jobs0 = args.jobs or min(len(specs), os.cpu_count() or 1)
     env = dict(os.environ, XLA_PYTHON_CLIENT_PREALLOCATE="false", PYTHONUNBUFFERED="1")
     t0 = time.perf_counter()
     pending = [(f"{s.control}:{s.robot}_{s.task}", s.batch) for s in specs]
-    running: list[tuple[str, subprocess.Popen]] = []
-    failed = []
-    while pending or running:
+    running: list[tuple[str, int, subprocess.Popen]] = []
+    failed, retry = [], []
+    while pending or running or retry:
+        if not pending and not running:  # out of memory beside the others: again, one at a time
+            pending, retry, jobs = retry, [], 1
+            print(f"warp_warm: {len(pending)} group(s) ran out of GPU memory beside the others; "
+                  "again one at a time", flush=True)
         while pending and len(running) < jobs:
             one, b = pending.pop(0)
             cmd = [sys.executable, __file__, "--one", one, "--batch", str(b),
                    "--warp-substep", args.warp_substep]
             if args.warp_graph_mode:
                 cmd += ["--warp-graph-mode", args.warp_graph_mode]
-            running.append((one, subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE,
-                                                  stderr=subprocess.STDOUT, text=True)))
+            running.append((one, b, subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE,
+                                                     stderr=subprocess.STDOUT, text=True)))
         time.sleep(0.5)
-        for one, proc in list(running):
+        for item in list(running):
+            one, b, proc = item
             if proc.poll() is None:
                 continue
-            running.remove((one, proc))
+            running.remove(item)
             out = proc.stdout.read()
             lines = [ln for ln in out.splitlines() if ln.startswith("warp_warm:")]
-            if proc.returncode != 0:
+            if proc.returncode != 0 and jobs > 1 and _out_of_memory(out):
+                retry.append((one, b))
+                print(f"warp_warm: {one} ({b} worlds) ran out of GPU memory; retried later", flush=True)
+            elif proc.returncode != 0:
                 failed.append(one)
                 tail = "\n".join(out.strip().splitlines()[-5:])
                 print(f"warp_warm: {one} failed (exit {proc.returncode}):\n{tail}", flush=True)
             else:
                 print(lines[-1] if lines else f"warp_warm: {one} done", flush=True)
     print(f"warp_warm: {len(specs) - len(failed)} of {len(specs)} groups warm in "
-          f"{time.perf_counter() - t0:.1f} s ({jobs} at once)", flush=True)
+          f"{time.perf_counter() - t0:.1f} s ({jobs0} at once)", flush=True)
     return 1 if failed else 0
 
 

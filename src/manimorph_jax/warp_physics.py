@@ -81,12 +81,15 @@ def rows_per_world(m: mujoco.MjModel, contacts_per_world: int) -> int:
 GRAPH_MODES = WARP_GRAPH_MODES
 """warp.JaxCallableGraphMode names (EnvConfig.warp_graph_mode)."""
 
-GRAPH_MODE = "WARP_STAGED"
-"""How MJX's Warp calls use CUDA graphs on a GPU (warp.JaxCallableGraphMode): each call site
-captures one graph, with staging buffers that its inputs and outputs are copied through (on a
-CPU, MJX's default). MJX's default, WARP, captures a graph per set of buffer addresses and keeps
-the last 32 per call site: a call whose buffers moved captures again. Which of the two is faster
-for the envs is not measured yet (BENCHMARKS.md, session 27)."""
+GRAPH_MODE = "WARP"
+"""How MJX's Warp calls use CUDA graphs on a GPU (warp.JaxCallableGraphMode; on a CPU, MJX's
+default, no graph). WARP (MJX's default) captures a graph per set of buffer addresses and keeps
+the last 32 per call site: a call whose buffers moved captures again. WARP_STAGED captures one
+graph per call site and copies every input and output through staging buffers at each call.
+Measured on one H100 (BENCHMARKS.md, session 29), WARP against WARP_STAGED: the multi_osc env
+at 8196 worlds 12,169 against 8,419 env steps/s, its pure physics 24,342 against 16,459, the
+evaluation of 12 x 1000 100-step episodes 33.0 against 65.0 s, and one group's mjx.step 12.7-26.5
+against 24.7-41.0 ms per control step. Training under WARP is not measured yet."""
 
 
 class _StreamRegistry:
