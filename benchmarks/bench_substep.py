@@ -21,7 +21,11 @@ The differences split the env's time per control step into physics (step), the s
 the split (split - step), the controller (control - split, or control - step), the rest of
 the env step (env - control) and the in-step reset (env_reset - env); step / env is the
 group's env/physics ratio (issue 3's target 0.8), step / env_reset the same with in-step resets.
-Prints a table (ms per control step) and writes <out>.json.
+Prints a table (ms per control step) and writes <out>.json. `--profile DIR` then traces one call
+of each program per group with JAX's profiler (DIR/<group>_<program>/) and prints, per control
+step, the GPU events it launched, the device's busy time, its idle share and the longest kernels
+(trace_summary.py): which kernels the controller and the env add, and whether the gaps between
+launches bound them (into <out>.json's "profile").
 """
 
 from __future__ import annotations
@@ -42,6 +46,7 @@ from manimorph_jax.layout import A_SLOT, N_MAX
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 from bench_env import physics_step_fn  # noqa: E402  (the env benchmark's pure-physics step)
+import trace_summary  # noqa: E402
 
 RESULTS = pathlib.Path(__file__).resolve().parent / "results"
 
@@ -101,6 +106,20 @@ def group_programs(e: env_lib.Env, batch: int, steps: int, key) -> tuple[dict, d
     return lowered, inputs
 
 
+def _profile(compiled: dict, inputs: dict, name: str, args) -> dict:
+    """One traced call of each program (already warm), summarised per control step."""
+    out = {}
+    for prog, fn in compiled.items():
+        d = pathlib.Path(args.profile) / f"{name}_{prog}"
+        with jax.profiler.trace(str(d), create_perfetto_trace=True):
+            jax.block_until_ready(fn(*inputs[prog]))
+        per = 1 if prog == "reset" else args.steps
+        out[prog] = trace_summary.summarize(trace_summary.load_events(d), per)
+        unit = "per call" if prog == "reset" else "per control step"
+        print(f"{name} {prog} ({unit}): {trace_summary.format_summary(out[prog])}", flush=True)
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     from manimorph_jax.config import WARP_GRAPH_MODES, WARP_SUBSTEPS
 
@@ -113,6 +132,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--repeats", type=int, default=5)
     p.add_argument("--warp-graph-mode", default=None, choices=WARP_GRAPH_MODES)
     p.add_argument("--warp-substep", default="split", choices=WARP_SUBSTEPS)
+    p.add_argument("--profile", default=None, metavar="DIR",
+                   help="after the timing, trace one call of each program per group into DIR and "
+                        "summarise its GPU kernels (trace_summary.py)")
     p.add_argument("--out", default=str(RESULTS / "bench_substep"), help="output path without suffix")
     args = p.parse_args(argv)
     if args.batch < 1 or args.steps < 1 or args.repeats < 1:
@@ -151,6 +173,8 @@ def main(argv: list[str] | None = None) -> int:
                    "ratio_env_over_step": ms["step"] / ms["env"],
                    "ratio_env_reset_over_step": ms["step"] / ms["env_reset"]}
         res["groups"][name] = {"ms_per_control_step": ms, **derived, "compile_s": compile_s}
+        if args.profile:
+            res["groups"][name]["profile"] = _profile(compiled, inputs, name, args)
         rows.append((name, ms, derived))
         print(f"{name}: " + ", ".join(f"{k} {v:.2f} ms" for k, v in ms.items())
               + f"; env/physics {derived['ratio_env_over_step']:.3f} "

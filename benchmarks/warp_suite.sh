@@ -26,7 +26,9 @@
 #   substep  bench_substep.py: one group at a time (SUB_GROUPS, default Sawyer Lift, IIWA Door, Jaco
 #            Wipe) at SUB_BATCH (683) worlds: mjx.step, step1+step2, the substeps with the
 #            controller and the whole env step, ms per control step (where the env's time beyond
-#            the physics goes)                                                    T_SUBSTEP (240)
+#            the physics goes); PROFILE=1: then a profiler trace of each program (in /tmp/prof,
+#            not sent back) summarised in the log and json (GPU kernels per control step, busy
+#            time, idle share, longest kernels)                                    T_SUBSTEP (240)
 #   physics  bench_warp.py on PHYS_SCENES (the Sawyer scenes), 16384/4096/1024 worlds (issue 2)
 #                                                                                  T_PHYS (70)
 # GRAPH (e.g. WARP): the CUDA graph mode of every stage's Warp calls (env.warp_graph_mode;
@@ -91,7 +93,7 @@ for s in ${WARP_STAGES:-env train eval physics}; do
     substep) tag=${GRAPH:+_$GRAPH}${SUBSTEP:+_$SUBSTEP}
         stage "substep$tag" "${T_SUBSTEP:-240}" $PY benchmarks/bench_substep.py \
             --groups "${SUB_GROUPS:-osc:Sawyer_lift,IIWA_door,Jaco_wipe}" --batch "${SUB_BATCH:-683}" \
-            "${GENV[@]}" --out "$RES/bench_substep$tag" ;;
+            "${GENV[@]}" ${PROFILE:+--profile /tmp/prof$tag} --out "$RES/bench_substep$tag" ;;
     warm) set -- ${ENV_BATCH:-8196}
         timeout "${T_WARM:-400}" $PY benchmarks/warp_warm.py --batch ${WARM_BATCH:-$1} ${GRAPH:+--warp-graph-mode "$GRAPH"} \
             ${SUBSTEP:+--warp-substep "$SUBSTEP"} > "$RES/warm.log" 2>&1 &

@@ -421,3 +421,37 @@ def test_bench_train_refuses_a_world_count_the_groups_do_not_split(capsys):
     assert bench.main(["--exp", "multi_osc", "--iterations", "-1"]) == 2  # 0 means compile only
     err = capsys.readouterr().err.strip()
     assert _one_line(err) and "--iterations must be >= 0, got -1" in err, err
+
+
+def test_trace_summary_counts_gpu_stream_kernels_and_idle_time(tmp_path):
+    """trace_summary (bench_substep --profile) on a hand-made trace: only the GPU's stream lines
+    count, overlapping kernels are busy once, and the idle share is the span's uncovered part."""
+    import gzip
+    import json
+
+    ts = _bench_module("trace_summary")
+    meta = [
+        {"ph": "M", "name": "process_name", "pid": 1, "args": {"name": "/host:CPU"}},
+        {"ph": "M", "name": "process_name", "pid": 2, "args": {"name": "/device:GPU:0"}},
+        {"ph": "M", "name": "thread_name", "pid": 2, "tid": 7, "args": {"name": "Stream #7(Compute)"}},
+        {"ph": "M", "name": "thread_name", "pid": 2, "tid": 9, "args": {"name": "XLA Ops"}},
+    ]
+    x = [  # kernels at 0-10 us, 5-15 us (overlap: busy 0-15), 30-40 us: busy 25 of a 40 us span
+        {"ph": "X", "pid": 2, "tid": 7, "ts": 0.0, "dur": 10.0, "name": "fusion_1"},
+        {"ph": "X", "pid": 2, "tid": 7, "ts": 5.0, "dur": 10.0, "name": "solver_kernel"},
+        {"ph": "X", "pid": 2, "tid": 7, "ts": 30.0, "dur": 10.0, "name": "fusion_1"},
+        {"ph": "X", "pid": 2, "tid": 9, "ts": 0.0, "dur": 99.0, "name": "an op line, not a kernel"},
+        {"ph": "X", "pid": 1, "tid": 3, "ts": 0.0, "dur": 500.0, "name": "host work"},
+    ]
+    path = tmp_path / "plugins" / "profile" / "run" / "perfetto_trace.json.gz"
+    path.parent.mkdir(parents=True)
+    with gzip.open(path, "wt") as f:
+        json.dump({"traceEvents": meta + x}, f)
+    s = ts.summarize(ts.load_events(tmp_path), per=2)
+    assert s["events"] == 1.5 and s["distinct"] == 2
+    assert abs(s["busy_ms"] - 0.0125) < 1e-12 and abs(s["span_ms"] - 0.02) < 1e-12
+    assert abs(s["idle_share"] - 0.375) < 1e-12
+    assert s["top"][0] == ("fusion_1", 0.01, 1.0)
+    assert ts.summarize(meta[:1] + x[-1:]) is None  # a CPU-only trace
+    with pytest.raises(FileNotFoundError, match="no perfetto_trace"):
+        ts.find_trace(tmp_path / "plugins" / "profile" / "missing")
