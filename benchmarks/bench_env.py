@@ -8,9 +8,10 @@ Measures, on whatever device JAX uses:
     and of the pure-physics rollout, compiled at once in threads;
   - env steps/s: a jitted lax.scan of `steps` multi-env steps (random actions drawn inside jit,
     auto-resets included), batch B over all groups; the worlds that end reset inside the step
-    (Env.step computes a reset for every world at every step), or with `--reset-pool` from one
-    reset of every world drawn at the start of each rollout, inside the timed program, as the
-    trainer's rollouts take theirs (PPOConfig.reset_pool, its default);
+    (env.batch_step computes a group's resets on the steps where one of its worlds ends: the
+    timed rollout's count of ended worlds and of steps with one is printed), or with
+    `--reset-pool` from one reset of every world drawn at the start of each rollout, inside the
+    timed program, as the trainer's rollouts take theirs (PPOConfig.reset_pool, its default);
   - physics steps/s: the same scenes and per-group batches, `substeps` x mjx.step per control
     step with a random ctrl, no controller/obs/reward/reset: the bound for the env;
   - ratio env / physics (target >= 0.8).
@@ -76,7 +77,7 @@ def env_programs(me: menv.MultiEnv, steps: int, substeps: int, key,
         def body(s, k):
             a = jax.random.uniform(k, (me.batch, N_MAX, A_SLOT), minval=-1.0, maxval=1.0)
             s = me.step(s, a, fresh)
-            return s, s.reward.mean()
+            return s, (s.reward.mean(), jnp.sum(s.done | s.truncation))
         return jax.lax.scan(body, state, jax.random.split(key, steps))
 
     def physics_step(datas, key):
@@ -397,14 +398,16 @@ def main(argv=None) -> int:
         state, _ = _block(compiled["env"](state, keys["k1"]))  # warm-up
         print(f"env warm-up rollout ran in {time.perf_counter() - t:.1f} s", flush=True)
         t = time.perf_counter()
-        state, r = _block(compiled["env"](state, keys["k2"]))
+        state, (r, ended) = _block(compiled["env"](state, keys["k2"]))
         dt_env = time.perf_counter() - t
+        ended = [int(x) for x in ended]
         print(f"env timed rollout: {args.steps} steps in {dt_env:.2f} s, "
-              f"{me.batch * args.steps / dt_env:,.0f} env steps/s", flush=True)
+              f"{me.batch * args.steps / dt_env:,.0f} env steps/s; {sum(ended)} worlds ended, "
+              f"on {sum(x > 0 for x in ended)} of its steps", flush=True)
         env_res = {"compile_reset_s": compile_s["reset"], "compile_env_rollout_s": compile_s["env"],
                    "compile_wall_s": compile_wall, "lower_s": t_lower,
                    "env_steps_per_s": me.batch * args.steps / dt_env, "rollout_s": dt_env,
-                   "mean_reward": float(r.mean())}
+                   "mean_reward": float(r.mean()), "ended_per_step": ended}
         datas = tuple(g.data for g in state.groups)
     else:  # two warm-ups from the resets, as in worker mode (time_rollouts)
         datas = _block(compiled["physics"](datas, keys["k2"]))
@@ -450,7 +453,7 @@ def _report(args, groups, describe, batch, t_build, env_res, phys, extra) -> int
         ("physics implementation (env and physics)", f"MJX {args.impl}"
          + (f", graph mode {args.warp_graph_mode or 'default'}" if args.impl == "warp" else "")),
         ("env resets", "from a pool drawn per rollout (--reset-pool)" if args.reset_pool
-         else "inside every step"),
+         else "inside the step, where a world of the group ends"),
         ("stage barriers (env and physics)", str(args.stage_barriers)),
         ("contact cap per world", str(args.max_contact_points or "none")),
         *([("compile multi-env rollout (s)", f"{env_res['compile_env_rollout_s']:.1f}")]

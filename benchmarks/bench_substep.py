@@ -13,8 +13,9 @@ of `repeats` calls after a warm-up:
   env          env.batch_step with fresh states given (no reset inside: as in training's
                rollouts, whose resets come from a pool): controller, observations, reward,
                auto-reset;
-  env_reset    env.batch_step computing its reset inside (fresh None: Env.step's reset of every
-               world at every step, as in bench_env's multi-env without --reset-pool);
+  env_reset    Env.step vmapped with no fresh states: a reset of every world computed inside
+               every step (what env.batch_step, which branches on whether a world of the group
+               ends, costs on a step where one does);
   reset        env.batch_reset of the group's worlds, once per call (ms per reset: a reset pool's
                cost, once per rollout).
 The differences split the env's time per control step into physics (step), the second call of
@@ -92,7 +93,7 @@ def group_programs(e: env_lib.Env, batch: int, steps: int, key) -> tuple[dict, d
 
     def env_reset_steps(s, acts):
         def body(s, a):
-            return env_lib.batch_step(e, s, a), None  # a reset of every world computed inside
+            return jax.vmap(eb.step)(s, a), None  # a reset of every world computed inside
         return jax.lax.scan(body, s, acts)[0]
 
     lowered = {name: jax.jit(f).lower(state.data, ctrl) for name, f in progs.items()}

@@ -29,8 +29,8 @@
 #            the physics goes); PROFILE=1: then a profiler trace of each program (in /tmp/prof,
 #            not sent back) summarised in the log and json (GPU kernels per control step, busy
 #            time, idle share, longest kernels)                                    T_SUBSTEP (240)
-#   physics  bench_warp.py on PHYS_SCENES (the Sawyer scenes), 16384/4096/1024 worlds (issue 2)
-#                                                                                  T_PHYS (70)
+#   physics  bench_warp.py on PHYS_SCENES (the Sawyer scenes), PHYS_BATCHES (16384 4096 1024)
+#            worlds, PHYS_APIS (native jax; "jax": MJX's path only) (issue 2)        T_PHYS (70)
 # GRAPH (e.g. WARP): the CUDA graph mode of every stage's Warp calls (env.warp_graph_mode;
 # default warp_physics.GRAPH_MODE, WARP). GRAPH and SUBSTEP, when set, suffix the env, train, eval
 # and substep stages' logs and results (env_WARP.log), so runs under several modes share one RES.
@@ -84,7 +84,8 @@ for s in ${WARP_STAGES:-env train eval physics}; do
             --out "$RES/bench_eval_warp$tag" --env.impl warp "${GTRAIN[@]}" ;;
     physics) XLA_PYTHON_CLIENT_MEM_FRACTION=${XLA_PYTHON_CLIENT_MEM_FRACTION:-0.5} \
             stage physics "${T_PHYS:-70}" $PY benchmarks/bench_warp.py \
-            --scenes ${PHYS_SCENES:-Sawyer_Lift Sawyer_Door Sawyer_Wipe} --batches 16384 4096 1024 --out "$RES/warp_phys" ;;
+            --scenes ${PHYS_SCENES:-Sawyer_Lift Sawyer_Door Sawyer_Wipe} --batches ${PHYS_BATCHES:-16384 4096 1024} \
+            ${PHYS_APIS:+--apis $PHYS_APIS} --out "$RES/warp_phys" ;;
     groups) XLA_PYTHON_CLIENT_MEM_FRACTION=${XLA_PYTHON_CLIENT_MEM_FRACTION:-0.5} \
             stage "groups${GRAPH:+_$GRAPH}" "${T_GROUPS:-150}" $PY benchmarks/bench_warp.py --apis jax \
             --batches --groups-batch 683 ${GRAPH:+--graph-mode "$GRAPH"} --out "$RES/warp_groups${GRAPH:+_$GRAPH}" \

@@ -260,6 +260,28 @@ def test_step_from_a_reset_pool(toy):
                                   np.asarray(other.groups[0].info["key"]))
 
 
+def test_batch_step_resets_only_on_steps_where_a_world_ends(toy):
+    """env.batch_step without `fresh` computes its resets under a batch-level lax.cond: the same
+    States as Env.step's reset of every world (vmapped) on a step where no world of the group
+    ends and on one where some do, and a step program that holds the branch."""
+    _, envs, me, step, reset, _ = toy
+    s = reset(jax.random.PRNGKey(6))
+    g, gs = me.groups[1], s.groups[1]  # JNT: terminates at its 3rd step
+    a = jnp.zeros((g.batch, N_MAX, A_SLOT), jnp.float32)
+    per_world = jax.jit(jax.vmap(g.env.for_batch(g.batch).step))  # a reset inside every world
+    branched = jax.jit(lambda s, a: env_lib.batch_step(g.env, s, a))
+    ends = []
+    for _ in range(3):
+        ref, out = per_world(gs, a), branched(gs, a)
+        ends.append(bool(np.any(np.asarray(ref.done | ref.truncation))))
+        for x, y in zip(jax.tree.leaves(ref), jax.tree.leaves(out)):
+            np.testing.assert_allclose(np.asarray(x), np.asarray(y), rtol=2e-5, atol=1e-6)
+        gs = out
+    assert ends == [False, False, True]
+    conds = [str(jax.make_jaxpr(f)(gs, a)).count("cond[") for f in (per_world, branched)]
+    assert conds[1] == conds[0] + 1  # the batch-level branch (the controller has its own)
+
+
 def test_action_slots_route_to_actuators(toy):
     scene, envs, me, step, reset, _ = toy
     s = reset(jax.random.PRNGKey(4))

@@ -16,7 +16,10 @@ new episode's first observation, and `info["final_obs"]` the finished episode's 
 by the trainer's separately compiled reset program once per rollout: ppo's reset pool) instead
 of computing one inside the step: the same result where `fresh` is the reset `step` would draw,
 and a step program without a copy of the reset (29-36 % of one group's env step: BENCHMARKS.md,
-session 20).
+session 20). A step is `advance` (everything up to the auto-reset) then `finish` (the reset's
+picks). `batch_step` without `fresh` (MultiEnv.step's) computes a group's resets only on the
+steps where one of its worlds ends (a batch-level lax.cond), instead of one for every world at
+every step as Env.step under a vmap does, with the same result.
 """
 
 from __future__ import annotations
@@ -445,6 +448,14 @@ class Env:
         Returns:
           The next State (after an auto-reset where done | truncation).
         """
+        parts = self.advance(state, action)
+        if fresh is None:
+            fresh = self.reset(fresh_key(state))
+        return self.finish(state, parts, fresh)
+
+    def advance(self, state: State, action: jax.Array) -> dict[str, Any]:
+        """`step` up to its auto-reset: the control step, task update, reward, termination and
+        observation of the world (the parts `finish` takes; "ends": whether it resets)."""
         warp = self.cfg.impl == "warp"
         m, m_free = self.substep_models(state.info["model"])
         arm_a, grip_a = self.split_action(jnp.asarray(action, state.data.qpos.dtype))
@@ -467,33 +478,38 @@ class Env:
         truncation = (steps >= self.horizon) & ~terminated
         obs = self.observe(d, cs, tstate, m)
         obs = obs.replace(tokens=jnp.where(nan, 0.0, obs.tokens))
-        episode_return = state.info["episode_return"] + reward
+        return {"data": d, "ctrl": cs, "tstate": tstate, "terms": terms, "reward": reward,
+                "success": success, "nan": nan, "terminated": terminated,
+                "truncation": truncation, "steps": steps, "obs": obs,
+                "episode_return": state.info["episode_return"] + reward,
+                "cap_full": self.contact_cap_full(d), "ends": terminated | truncation}
 
-        k_reset, k_next = jax.random.split(state.info["key"])
-        if fresh is None:
-            fresh = self.reset(k_reset)
-        reset = terminated | truncation
+    def finish(self, state: State, parts: dict[str, Any], fresh: State) -> State:
+        """`step`'s auto-reset: the next State from `advance`'s parts, taken from `fresh` where
+        the world ends (fresh is not read where it does not)."""
+        reset = parts["ends"]
+        k_next = jax.random.split(state.info["key"])[1]
 
         def pick(a, b):
             return jax.tree_util.tree_map(lambda x, y: jnp.where(reset, x, y), a, b)
 
         info = {
-            "steps": jnp.where(reset, 0, steps),
+            "steps": jnp.where(reset, 0, parts["steps"]),
             "key": jnp.where(reset, fresh.info["key"], k_next),
-            "tstate": pick(fresh.info["tstate"], tstate),
-            "ctrl": pick(fresh.info["ctrl"], cs),
-            "final_obs": obs,
-            "episode_return": jnp.where(reset, 0.0, episode_return),
+            "tstate": pick(fresh.info["tstate"], parts["tstate"]),
+            "ctrl": pick(fresh.info["ctrl"], parts["ctrl"]),
+            "final_obs": parts["obs"],
+            "episode_return": jnp.where(reset, 0.0, parts["episode_return"]),
             "model": pick(fresh.info["model"], state.info["model"]),
         }
         return State(
             # Data.where: under impl "warp" the batch's shared contact arrays stay d's.
-            data=d.where(reset, fresh.data),
-            obs=pick(fresh.obs, obs),
-            reward=reward,
-            done=terminated,
-            truncation=truncation,
-            metrics=self._metrics(terms, success, nan, self.contact_cap_full(d)),
+            data=parts["data"].where(reset, fresh.data),
+            obs=pick(fresh.obs, parts["obs"]),
+            reward=parts["reward"],
+            done=parts["terminated"],
+            truncation=parts["truncation"],
+            metrics=self._metrics(parts["terms"], parts["success"], parts["nan"], parts["cap_full"]),
             info=info,
         )
 
@@ -565,4 +581,17 @@ def batch_step(env: Env, state: State, action: jax.Array, fresh: State | None = 
     the same, as XLA inlines the inner call.
     """
     env = env.for_batch(action.shape[0])
-    return jax.vmap(jax.jit(env.step))(state, action, fresh)  # fresh None: a leafless pytree
+    if fresh is not None:
+        return jax.vmap(jax.jit(env.step))(state, action, fresh)
+    # No fresh states given: the resets are computed only when a world of the batch ends. The
+    # predicate is the batch's (outside the vmap), so lax.cond is a real branch, and a step
+    # where no world ends runs no reset (Env.step inside a vmap computes one for every world
+    # at every step). The result is Env.step's: `finish` reads `fresh` only where a world ends,
+    # and there it is the reset of fresh_key(state), as in Env.step.
+    parts = jax.vmap(jax.jit(env.advance))(state, action)
+
+    def resets(s):
+        return jax.vmap(jax.jit(env.reset))(jax.vmap(fresh_key)(s))
+
+    fresh = jax.lax.cond(jnp.any(parts["ends"]), resets, lambda s: s, state)
+    return jax.vmap(jax.jit(env.finish))(state, parts, fresh)
