@@ -573,7 +573,8 @@ def fresh_key(state: State) -> jax.Array:
 
 
 def batch_step(env: Env, state: State, action: jax.Array, fresh: State | None = None) -> State:
-    """vmap of env.step. action: [B, N_MAX, A_SLOT]; fresh: [B] reset states or None (Env.step).
+    """vmap of env.step. action: [B, N_MAX, A_SLOT]; fresh: [B] reset states, or None: the
+    resets of `Env.step` (fresh_key), computed only on a step where a world of the batch ends.
 
     The inner jit makes tracing cheaper: the one-world step is traced once into a jaxpr, which
     vmap then batches equation by equation, instead of running MJX's Python under the batching
