@@ -112,10 +112,15 @@ def _profile(compiled: dict, inputs: dict, name: str, args) -> dict:
     out = {}
     for prog, fn in compiled.items():
         d = pathlib.Path(args.profile) / f"{name}_{prog}"
-        with jax.profiler.trace(str(d), create_perfetto_trace=True):
-            jax.block_until_ready(fn(*inputs[prog]))
         per = 1 if prog == "reset" else args.steps
-        out[prog] = trace_summary.summarize(trace_summary.load_events(d), per)
+        try:  # a profiler that fails (e.g. no CUPTI) costs the profile, not the timings
+            with jax.profiler.trace(str(d), create_perfetto_trace=True):
+                jax.block_until_ready(fn(*inputs[prog]))
+            out[prog] = trace_summary.summarize(trace_summary.load_events(d), per)
+        except Exception as e:  # noqa: BLE001
+            out[prog] = {"error": f"{type(e).__name__}: {e}"}
+            print(f"{name} {prog}: profile failed: {out[prog]['error']}", flush=True)
+            continue
         unit = "per call" if prog == "reset" else "per control step"
         print(f"{name} {prog} ({unit}): {trace_summary.format_summary(out[prog])}", flush=True)
     return out
