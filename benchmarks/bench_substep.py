@@ -107,6 +107,13 @@ def group_programs(e: env_lib.Env, batch: int, steps: int, key) -> tuple[dict, d
     return lowered, inputs
 
 
+def _write(out: str, res: dict) -> pathlib.Path:
+    path = pathlib.Path(out).with_suffix(".json")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(res, indent=1, default=float))
+    return path
+
+
 def _profile(compiled: dict, inputs: dict, name: str, args) -> dict:
     """One traced call of each program (already warm), summarised per control step."""
     out = {}
@@ -128,6 +135,8 @@ def _profile(compiled: dict, inputs: dict, name: str, args) -> dict:
 
 def main(argv: list[str] | None = None) -> int:
     from manimorph_jax.config import WARP_GRAPH_MODES, WARP_SUBSTEPS
+
+    xla_env.configure()  # jaxlib 0.10's CPU flags (MJX's step took seconds without them)
 
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--groups", default="osc:Sawyer_lift,IIWA_door,Jaco_wipe",
@@ -181,6 +190,7 @@ def main(argv: list[str] | None = None) -> int:
         res["groups"][name] = {"ms_per_control_step": ms, **derived, "compile_s": compile_s}
         if args.profile:
             res["groups"][name]["profile"] = _profile(compiled, inputs, name, args)
+        _write(args.out, res)  # after each group: a stage cut at its limit keeps the groups done
         rows.append((name, ms, derived))
         print(f"{name}: " + ", ".join(f"{k} {v:.2f} ms" for k, v in ms.items())
               + f"; env/physics {derived['ratio_env_over_step']:.3f} "
@@ -195,10 +205,7 @@ def main(argv: list[str] | None = None) -> int:
               f"{f(d['second_call_ms'])} | {f(d['controller_ms'])} | {f(d['env_rest_ms'])} | "
               f"{f(d['in_step_reset_ms'])} | {d['ratio_env_over_step']:.3f} | "
               f"{d['ratio_env_reset_over_step']:.3f} |")
-    out = pathlib.Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.with_suffix(".json").write_text(json.dumps(res, indent=1, default=float))
-    print(f"wrote {out.with_suffix('.json')}")
+    print(f"wrote {_write(args.out, res)}")
     return 0
 
 

@@ -11,7 +11,9 @@
 #            (issue 3); ENV_BATCH="8196 98304": one run per batch (env_b<batch>.log)  T_ENV (170)
 #   envnone  env with no CUDA graphs (--warp-graph-mode NONE; warp_physics.GRAPH_MODE)
 #   train    bench_train.py --env.impl warp: multi_osc at TRAIN_ENVS (8196), TRAIN_ITERS (1)
-#            iterations: compile and training env steps/s (issue 5)                T_TRAIN (200)
+#            iterations: compile and training env steps/s (issue 5); TRAIN_ARGS: more
+#            bench_train options (e.g. "--net.dtype bfloat16"), TRAIN_TAG their log suffix
+#                                                                                  T_TRAIN (200)
 #   eval     bench_eval.py --env.impl warp: EVAL_EPISODES (1000) deterministic episodes of
 #            EVAL_LENGTH (100) steps per scene, random weights (issue 6)            T_EVAL (150)
 #   groups   bench_warp.py --apis jax --groups-batch 683: the 12 multi_osc scenes' pure physics as
@@ -74,10 +76,10 @@ for s in ${WARP_STAGES:-env train eval physics}; do
     envnone) stage envnone "${T_ENV:-170}" $PY benchmarks/bench_env.py --impl warp --workers 0 \
             --batch "${ENV_BATCH:-8196}" --steps "${ENV_STEPS:-20}" --control osc --warp-graph-mode NONE \
             --out "$RES/bench_env_warp_nograph" ;;
-    train) tag=${GRAPH:+_$GRAPH}${SUBSTEP:+_$SUBSTEP}
+    train) tag=${GRAPH:+_$GRAPH}${SUBSTEP:+_$SUBSTEP}${TRAIN_TAG:-}
         stage "train$tag" "${T_TRAIN:-200}" $PY benchmarks/bench_train.py --exp multi_osc \
             --num-envs "${TRAIN_ENVS:-8196}" --iterations "${TRAIN_ITERS:-1}" --out "$RES/bench_train_warp$tag" \
-            --env.impl warp "${GTRAIN[@]}" ;;
+            --env.impl warp "${GTRAIN[@]}" ${TRAIN_ARGS:-} ;;
     eval) tag=${GRAPH:+_$GRAPH}${SUBSTEP:+_$SUBSTEP}
         stage "eval$tag" "${T_EVAL:-150}" $PY benchmarks/bench_eval.py --exp multi_osc \
             --episodes "${EVAL_EPISODES:-1000}" --episode-length "${EVAL_LENGTH:-100}" \

@@ -33,6 +33,9 @@ import time
 
 
 def _child(args) -> int:
+    from manimorph_jax import xla_env
+
+    xla_env.configure()  # before jax starts its backends (jaxlib 0.10's CPU flags)
     import jax
 
     from manimorph_jax import env as env_lib
