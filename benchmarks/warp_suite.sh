@@ -55,6 +55,7 @@ mkdir -p "$RES"
 GENV=() GTRAIN=()
 [ -n "${GRAPH:-}" ] && GENV=(--warp-graph-mode "$GRAPH") GTRAIN=(--env.warp-graph-mode "$GRAPH")
 [ -n "${SUBSTEP:-}" ] && GENV+=(--warp-substep "$SUBSTEP") GTRAIN+=(--env.warp-substep "$SUBSTEP")
+MTAG=${GRAPH:+_$GRAPH}${SUBSTEP:+_$SUBSTEP}  # the modes' suffix of the env, train, eval, substep logs
 stage() {
     local name=$1 limit=$2
     shift 2
@@ -68,7 +69,7 @@ for s in ${WARP_STAGES:-env train eval physics}; do
     case $s in
     env) set -- ${ENV_BATCH:-8196}
         for b in "$@"; do  # several batches: a log and json per batch (env_b<batch>)
-            tag=$([ $# -gt 1 ] && echo "_b$b")${GRAPH:+_$GRAPH}${SUBSTEP:+_$SUBSTEP}${POOL:+_pool}
+            tag=$([ $# -gt 1 ] && echo "_b$b")$MTAG${POOL:+_pool}
             stage "env$tag" "${T_ENV:-170}" $PY benchmarks/bench_env.py --impl warp --workers 0 \
                 --batch "$b" --steps "${ENV_STEPS:-20}" --control osc "${GENV[@]}" ${POOL:+--reset-pool} \
                 --out "$RES/bench_env_warp$tag"
@@ -76,11 +77,11 @@ for s in ${WARP_STAGES:-env train eval physics}; do
     envnone) stage envnone "${T_ENV:-170}" $PY benchmarks/bench_env.py --impl warp --workers 0 \
             --batch "${ENV_BATCH:-8196}" --steps "${ENV_STEPS:-20}" --control osc --warp-graph-mode NONE \
             --out "$RES/bench_env_warp_nograph" ;;
-    train) tag=${GRAPH:+_$GRAPH}${SUBSTEP:+_$SUBSTEP}${TRAIN_TAG:-}
+    train) tag=$MTAG${TRAIN_TAG:-}
         stage "train$tag" "${T_TRAIN:-200}" $PY benchmarks/bench_train.py --exp multi_osc \
             --num-envs "${TRAIN_ENVS:-8196}" --iterations "${TRAIN_ITERS:-1}" --out "$RES/bench_train_warp$tag" \
             --env.impl warp "${GTRAIN[@]}" ${TRAIN_ARGS:-} ;;
-    eval) tag=${GRAPH:+_$GRAPH}${SUBSTEP:+_$SUBSTEP}
+    eval) tag=$MTAG
         stage "eval$tag" "${T_EVAL:-150}" $PY benchmarks/bench_eval.py --exp multi_osc \
             --episodes "${EVAL_EPISODES:-1000}" --episode-length "${EVAL_LENGTH:-100}" \
             --out "$RES/bench_eval_warp$tag" --env.impl warp "${GTRAIN[@]}" ;;
@@ -93,7 +94,7 @@ for s in ${WARP_STAGES:-env train eval physics}; do
             --batches --groups-batch 683 ${GRAPH:+--graph-mode "$GRAPH"} --out "$RES/warp_groups${GRAPH:+_$GRAPH}" \
             --scenes Jaco_Lift Jaco_Door Jaco_Wipe IIWA_Lift IIWA_Door IIWA_Wipe Kinova3_Lift Kinova3_Door \
             Kinova3_Wipe Sawyer_Lift Sawyer_Door Sawyer_Wipe ;;
-    substep) tag=${GRAPH:+_$GRAPH}${SUBSTEP:+_$SUBSTEP}
+    substep) tag=$MTAG
         stage "substep$tag" "${T_SUBSTEP:-240}" $PY benchmarks/bench_substep.py \
             --groups "${SUB_GROUPS:-osc:Sawyer_lift,IIWA_door,Jaco_wipe}" --batch "${SUB_BATCH:-683}" \
             "${GENV[@]}" ${PROFILE:+--profile /tmp/prof$tag} --out "$RES/bench_substep$tag" ;;
